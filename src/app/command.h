@@ -1,0 +1,29 @@
+#pragma once
+// How subcommands plug into `mimic`: each src/app/cmd_<name>.cpp defines one add function that
+// registers its CLI11 subcommand and returns the function that runs it. main() calls the
+// runner of whichever subcommand was parsed.
+//
+// Exit codes: 0 success, 1 failure (bad data, I/O), 2 usage error. Runners print one line to
+// stderr on failure ("mimic info: face.obj: triangle 3 uses vertex 9, ...").
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace mimic::app {
+
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitUsage = 2 };
+
+struct Command {
+  CLI::App* sub = nullptr;
+  std::function<int()> run;
+};
+
+using CommandList = std::vector<Command>;
+
+// Prints "mimic <cmd>: <message>" to stderr and returns `code`.
+int fail(const std::string& command, const std::string& message, int code = kExitFailure);
+
+}  // namespace mimic::app
