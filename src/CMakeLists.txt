@@ -1,7 +1,15 @@
 # mimic_core: geometry, spline mask, solvers, IO. Never GL, windows or HID.
 file(GLOB_RECURSE MIMIC_CORE_SOURCES CONFIGURE_DEPENDS
   geometry/*.cpp mask/*.cpp io/*.cpp util/*.cpp bulge/*.cpp sim/*.cpp anim/*.cpp transfer/*.cpp)
-add_library(mimic_core STATIC ${MIMIC_CORE_SOURCES})
+# The reference mask is compiled in, so the binary works without the source tree.
+set(MIMIC_EMBEDDED_MASK ${CMAKE_CURRENT_BINARY_DIR}/embedded_reference_mask.cpp)
+add_custom_command(OUTPUT ${MIMIC_EMBEDDED_MASK}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/data/masks/reference.json
+          -DOUTPUT=${MIMIC_EMBEDDED_MASK} -DSYMBOL=kEmbeddedReferenceMask
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/data/masks/reference.json ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  COMMENT "Embedding the reference wrinkle mask")
+add_library(mimic_core STATIC ${MIMIC_CORE_SOURCES} ${MIMIC_EMBEDDED_MASK})
 target_include_directories(mimic_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(mimic_core PUBLIC MIMIC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                               _USE_MATH_DEFINES)
@@ -14,8 +22,22 @@ if(MIMIC_BUILD_RENDER)
   file(GLOB MIMIC_RENDER_SOURCES CONFIGURE_DEPENDS render/*.cpp)
   if(MIMIC_RENDER_SOURCES)
     find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-    add_library(mimic_render STATIC ${MIMIC_RENDER_SOURCES})
-    target_link_libraries(mimic_render PUBLIC mimic_core PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+    # Shaders are read at run time (see shader_library.h) and embedded as a fallback: the
+    # generated .inc holds every shaders/*.glsl as a raw string literal.
+    file(GLOB MIMIC_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
+    set(MIMIC_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+    set(MIMIC_EMBEDDED_SHADERS ${MIMIC_GENERATED_DIR}/mimic/render/embedded_shaders.inc)
+    add_custom_command(OUTPUT ${MIMIC_EMBEDDED_SHADERS}
+      COMMAND ${CMAKE_COMMAND} -DSHADER_DIR=${PROJECT_SOURCE_DIR}/shaders
+              -DOUT=${MIMIC_EMBEDDED_SHADERS} -P ${PROJECT_SOURCE_DIR}/shaders/embed_shaders.cmake
+      DEPENDS ${MIMIC_SHADER_FILES} ${PROJECT_SOURCE_DIR}/shaders/embed_shaders.cmake
+      COMMENT "Embedding shaders/*.glsl" VERBATIM)
+    add_library(mimic_render STATIC ${MIMIC_RENDER_SOURCES} ${MIMIC_EMBEDDED_SHADERS})
+    target_include_directories(mimic_render PRIVATE ${MIMIC_GENERATED_DIR})
+    target_link_libraries(mimic_render PUBLIC mimic_core
+                          PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
     target_compile_definitions(mimic_render PUBLIC MIMIC_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders"
                                                    MIMIC_HAVE_RENDER=1)
   endif()

@@ -1,0 +1,84 @@
+#pragma once
+// WrinkleMask: the paper's reference wrinkle mask (section 3, figure 1) as plain data.
+//
+// A Cardinal spline surface whose 0-isolines are aligned with the expressive wrinkles of
+// Hjortsjo's atlas, plus what lives on it: named wrinkles (each a run of consecutive 0-isoline
+// segments of one knot line), named characteristic points in (u, v) (paper section 3.2), and
+// the skin parameters that belong to each wrinkle. Everything is expressed in the surface's
+// (u, v) so that it follows the mask when the mask is edited or transferred to another face.
+//
+// Units: millimetres at real human size; right-handed, +Y up, the face looks toward +Z, the
+// subject's left is +X (so u grows toward the subject's left and v grows upward).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "mimic/geometry/cardinal_spline.h"
+#include "mimic/util/expected.h"
+
+namespace mimic {
+
+// Paper section 5.2: symmetric wrinkles (forehead) bulge symmetrically about the furrow;
+// asymmetric ones (nasolabial fold) have a steep side and a shallow side.
+enum class BulgeKind { Symmetric, Asymmetric };
+
+const char* toString(BulgeKind kind);
+std::optional<BulgeKind> bulgeKindFromString(const std::string& s);
+
+struct Wrinkle {
+  std::string id;
+  IsoAxis axis = IsoAxis::V;  // V: along a v = line (horizontal); U: along a u = line
+  int line = 0;               // the knot index of that isoline
+  int from = 0;               // first knot of the run along the other parameter
+  int to = 1;                 // last knot of the run (from < to)
+  BulgeKind kind = BulgeKind::Symmetric;
+  std::vector<std::string> actions;  // facial actions whose muscles compress this wrinkle
+  double emphasis = 1.0;             // scales the wrinkle's age dilatation (paper section 5.2)
+  double width = 4.0;                // cross-section width across the furrow, mm
+};
+
+struct CharacteristicPoint {
+  std::string id;
+  glm::dvec2 uv{0.0};
+};
+
+struct WrinkleMask {
+  std::string name = "mask";
+  std::string units = "mm";
+  double tension = 0.5;
+  ControlGrid grid;
+  std::vector<Wrinkle> wrinkles;
+  std::vector<CharacteristicPoint> points;
+
+  CardinalSurface surface() const { return CardinalSurface(&grid, tension); }
+
+  const Wrinkle* findWrinkle(const std::string& id) const;
+  Wrinkle* findWrinkle(const std::string& id);
+  const CharacteristicPoint* findPoint(const std::string& id) const;
+};
+
+// The ids every reference mask must define (Hjortsjo's atlas; `_l` is the subject's left).
+const std::vector<std::string>& requiredWrinkleIds();
+const std::vector<std::string>& requiredPointIds();
+
+// Structural checks on a mask from outside: grid size, finite points, wrinkle runs inside the
+// knot range, unique ids, points inside the domain, emphasis/width ranges. `source` prefixes
+// the messages (a file name).
+Status validateMask(const WrinkleMask& mask);
+
+// The run of a wrinkle as (u, v) knot coordinates of its end points.
+glm::dvec2 wrinkleStartUv(const Wrinkle& w);
+glm::dvec2 wrinkleEndUv(const Wrinkle& w);
+
+// The wrinkle's isoline on the mask surface, `samplesPerSegment` points per knot segment.
+std::vector<glm::dvec3> wrinklePolyline(const WrinkleMask& mask, const Wrinkle& w,
+                                        int samplesPerSegment = 8);
+
+// Position of a characteristic point on the mask surface.
+glm::dvec3 pointPosition(const WrinkleMask& mask, const CharacteristicPoint& p);
+
+}  // namespace mimic
