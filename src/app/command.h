@@ -26,4 +26,9 @@ using CommandList = std::vector<Command>;
 // Prints "mimic <cmd>: <message>" to stderr and returns `code`.
 int fail(const std::string& command, const std::string& message, int code = kExitFailure);
 
+void addInfoCommand(CLI::App& app, CommandList& commands);
+void addExportFaceCommand(CLI::App& app, CommandList& commands);
+void addBulgeCommand(CLI::App& app, CommandList& commands);
+void addFitCylinderCommand(CLI::App& app, CommandList& commands);
+
 }  // namespace mimic::app

@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "mimic 0.1.0");
   CommandList commands;
   // MIMIC_COMMANDS (each subcommand registers itself here)
+  addFitCylinderCommand(app, commands);
+  addBulgeCommand(app, commands);
+  addInfoCommand(app, commands);
+  addExportFaceCommand(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,7 +1,7 @@
 #pragma once
 // Reading and writing wrinkle masks as JSON (format "mimic-wrinkle-mask", version 1).
 //
-// File layout (see docs/mask-format.md):
+// File layout (see docs/reference-mask.md):
 //   {"format": "mimic-wrinkle-mask", "version": 1, "name": "...", "units": "mm",
 //    "tension": 0.5, "grid": {"nu": N, "nv": M, "points": [[x, y, z], ...]},   // i + nu*j
 //    "wrinkles": [{"id", "axis": "u"|"v", "line", "from", "to", "kind", "actions",

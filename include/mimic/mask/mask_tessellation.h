@@ -24,7 +24,7 @@ namespace mimic {
 
 struct TessellationOptions {
   int samplesPerPatch = 3;
-  int wrinkleRefinement = 3;
+  int wrinkleRefinement = 2;
   double refinementRadius = 0.5;
 
   Status validate() const;
