@@ -1,0 +1,760 @@
+// Tests of mimic_render: camera maths, shader loading, the offscreen renderer (on Mesa's
+// llvmpipe through EGL surfaceless, no GPU, no X) and PNG files. Scenes are generated here and
+// checked against independent analytic computations: the projected disc of a sphere, the
+// ray-sphere intersection depth, the sphere's normal.
+//
+// These tests need EGL; where it is missing they fail (with EGL's reason), never skip.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+#include "mimic/render/camera.h"
+#include "mimic/render/offscreen_renderer.h"
+#include "mimic/render/png_io.h"
+#include "mimic/render/render_scene.h"
+#include "mimic/render/shader_library.h"
+#include "mimic/util/atomic_file.h"
+
+namespace mimic {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+constexpr int kSize = 256;
+constexpr float kRadius = 50.0f;
+constexpr float kEyeDistance = 300.0f;
+constexpr float kFovY = 30.0f;
+const fs::path kShaderDir = fs::path(MIMIC_SOURCE_DIR) / "shaders";
+
+// A UV sphere about the origin with analytic normals, poles on Y.
+TriMesh makeSphere(float radius, int rings, int segments) {
+  TriMesh m;
+  for (int i = 0; i <= rings; ++i) {
+    const float theta = float(M_PI) * float(i) / float(rings);
+    for (int j = 0; j <= segments; ++j) {
+      const float phi = 2.0f * float(M_PI) * float(j) / float(segments);
+      const glm::vec3 n(std::sin(theta) * std::sin(phi), std::cos(theta),
+                        std::sin(theta) * std::cos(phi));
+      m.positions.push_back(radius * n);
+      m.normals.push_back(n);
+    }
+  }
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const uint32_t a = uint32_t(i * (segments + 1) + j), b = a + uint32_t(segments) + 1;
+      if (i != 0) m.triangles.push_back({a, b, a + 1});
+      if (i != rings - 1) m.triangles.push_back({a + 1, b, b + 1});
+    }
+  return m;
+}
+
+// A square in the XY plane facing +Z, without normals (the renderer computes them).
+TriMesh makePlane(float size, int n) {
+  TriMesh m;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      m.positions.push_back({size * (float(j) / n - 0.5f), size * (float(i) / n - 0.5f), 0.0f});
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const uint32_t a = uint32_t(i * (n + 1) + j), b = a + uint32_t(n) + 1;
+      m.triangles.push_back({a, a + 1, b});
+      m.triangles.push_back({a + 1, b + 1, b});
+    }
+  return m;
+}
+
+Camera frontCamera() {
+  Camera c;
+  c.eye = {0.0f, 0.0f, kEyeDistance};
+  c.target = {0.0f, 0.0f, 0.0f};
+  c.fovYDegrees = kFovY;
+  c.nearPlane = 100.0f;
+  c.farPlane = 600.0f;
+  return c;
+}
+
+// Ray through the centre of pixel (x, y) of the front camera, camera space, z = -1.
+glm::vec3 pixelRay(int x, int y) {
+  const float t = std::tan(glm::radians(kFovY) * 0.5f);
+  const float ndcX = 2.0f * (float(x) + 0.5f) / kSize - 1.0f;
+  const float ndcY = 1.0f - 2.0f * (float(y) + 0.5f) / kSize;
+  return {ndcX * t, ndcY * t, -1.0f};
+}
+
+// Linear depth of the sphere along that ray (the ray's parameter, as its z step is -1), or
+// infinity on a miss.
+float analyticDepth(int x, int y) {
+  const glm::vec3 d = pixelRay(x, y), e(0.0f, 0.0f, kEyeDistance);
+  const float a = glm::dot(d, d), b = 2.0f * glm::dot(e, d), c = glm::dot(e, e) - kRadius * kRadius;
+  const float disc = b * b - 4.0f * a * c;
+  if (disc < 0.0f) return std::numeric_limits<float>::infinity();
+  return (-b - std::sqrt(disc)) / (2.0f * a);
+}
+
+float luminance(const std::vector<uint8_t>& rgba, size_t pixel) {
+  return 0.2126f * rgba[4 * pixel] + 0.7152f * rgba[4 * pixel + 1] + 0.0722f * rgba[4 * pixel + 2];
+}
+
+glm::ivec3 rgbAt(const RenderResult& r, int x, int y) {
+  const size_t p = 4 * r.pixel(x, y);
+  return {r.rgba[p], r.rgba[p + 1], r.rgba[p + 2]};
+}
+
+// The pixel a world point lands in.
+glm::ivec2 pixelOf(const Camera& camera, const glm::vec3& world) {
+  const std::optional<glm::vec3> p = projectToPixel(camera, kSize, kSize, world);
+  EXPECT_TRUE(p.has_value());
+  return p ? glm::ivec2(int(std::floor(p->x)), int(std::floor(p->y))) : glm::ivec2(0);
+}
+
+std::unique_ptr<OffscreenRenderer> makeRenderer(const RenderOptions& options = {}) {
+  Expected<std::unique_ptr<OffscreenRenderer>> r = OffscreenRenderer::create(kSize, kSize, options);
+  if (!r) ADD_FAILURE() << "cannot create the offscreen renderer: " << r.error().message;
+  return r ? std::move(*r) : nullptr;
+}
+
+// One renderer for the suite: creating an EGL context and compiling shaders is the slow part.
+class RenderTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sphere_ = new TriMesh(makeSphere(kRadius, 64, 128));
+    renderer_ = makeRenderer().release();
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    delete sphere_;
+    renderer_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(renderer_, nullptr) << "no OpenGL through EGL: see the failure above";
+  }
+
+  RenderScene sphereScene() const {
+    RenderScene s;
+    s.mesh = sphere_;
+    s.camera = frontCamera();
+    return s;
+  }
+  RenderResult render(const RenderScene& scene,
+                      const RenderOutputs& outputs = RenderOutputs::all()) const {
+    Expected<RenderResult> r = renderer_->render(scene, outputs);
+    EXPECT_TRUE(r.ok()) << r.error().message;
+    return r ? std::move(*r) : RenderResult{};
+  }
+
+  static TriMesh* sphere_;
+  static OffscreenRenderer* renderer_;
+};
+
+TriMesh* RenderTest::sphere_ = nullptr;
+OffscreenRenderer* RenderTest::renderer_ = nullptr;
+
+// ---------------------------------------------------------------- camera
+
+TEST(CameraTest, FrameBoxSeesEveryCornerFromEveryDirection) {
+  const Aabb box{{-70.0f, -100.0f, -40.0f}, {80.0f, 120.0f, 90.0f}};
+  for (float yaw : {0.0f, 35.0f, 90.0f, 180.0f, -120.0f})
+    for (float pitch : {-60.0f, 0.0f, 30.0f, 90.0f}) {
+      FramingOptions options;
+      options.yawDegrees = yaw;
+      options.pitchDegrees = pitch;
+      const Camera c = frameBox(box, 16.0f / 9.0f, options);
+      std::string why;
+      ASSERT_TRUE(c.validate(&why)) << why;
+      for (int k = 0; k < 8; ++k) {
+        const glm::vec3 corner((k & 1) ? box.max.x : box.min.x, (k & 2) ? box.max.y : box.min.y,
+                               (k & 4) ? box.max.z : box.min.z);
+        const std::optional<glm::vec3> p = projectToPixel(c, 1600, 900, corner);
+        ASSERT_TRUE(p.has_value()) << "yaw " << yaw << " pitch " << pitch << " corner " << k;
+        EXPECT_GE(p->x, 0.0f);
+        EXPECT_LE(p->x, 1600.0f);
+        EXPECT_GE(p->y, 0.0f);
+        EXPECT_LE(p->y, 900.0f);
+      }
+    }
+}
+
+TEST(CameraTest, YawAndPitchPlaceTheEye) {
+  const Aabb box{{-1.0f, -1.0f, -1.0f}, {1.0f, 1.0f, 1.0f}};
+  FramingOptions front;
+  const Camera c0 = frameBox(box, 1.0f, front);
+  EXPECT_GT(c0.eye.z, 1.0f);
+  EXPECT_NEAR(c0.eye.x, 0.0f, 1e-5f);
+  FramingOptions left;
+  left.yawDegrees = 90.0f;  // the subject's left is +X
+  const Camera c1 = frameBox(box, 1.0f, left);
+  EXPECT_GT(c1.eye.x, 1.0f);
+  EXPECT_NEAR(c1.eye.z, 0.0f, 1e-4f);
+  FramingOptions above;
+  above.pitchDegrees = 90.0f;
+  const Camera c2 = frameBox(box, 1.0f, above);
+  EXPECT_GT(c2.eye.y, 1.0f);
+  EXPECT_TRUE(c2.validate(nullptr));  // the up vector was swapped away from the view axis
+}
+
+TEST(CameraTest, ProjectToPixelMatchesPinholeModel) {
+  const Camera c = frontCamera();
+  const std::optional<glm::vec3> centre = projectToPixel(c, kSize, kSize, {0.0f, 0.0f, 0.0f});
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_NEAR(centre->x, kSize / 2.0f, 1e-3f);
+  EXPECT_NEAR(centre->y, kSize / 2.0f, 1e-3f);
+  EXPECT_NEAR(centre->z, kEyeDistance, 1e-3f);
+  // A point up and to the right, at depth 250: x = f * X / Z in pixels, y measured downward.
+  const float f = (kSize / 2.0f) / std::tan(glm::radians(kFovY) / 2.0f);
+  const std::optional<glm::vec3> p = projectToPixel(c, kSize, kSize, {20.0f, 10.0f, 50.0f});
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->x, kSize / 2.0f + f * 20.0f / 250.0f, 1e-2f);
+  EXPECT_NEAR(p->y, kSize / 2.0f - f * 10.0f / 250.0f, 1e-2f);
+  EXPECT_NEAR(p->z, 250.0f, 1e-3f);
+  EXPECT_FALSE(projectToPixel(c, kSize, kSize, {0.0f, 0.0f, 400.0f}).has_value());  // behind
+}
+
+TEST(CameraTest, ValidateRejectsDegenerateCameras) {
+  std::string why;
+  Camera c = frontCamera();
+  c.target = c.eye;
+  EXPECT_FALSE(c.validate(&why));
+  EXPECT_THAT(why, HasSubstr("coincide"));
+  c = frontCamera();
+  c.up = {0.0f, 0.0f, 1.0f};
+  EXPECT_FALSE(c.validate(&why));
+  EXPECT_THAT(why, HasSubstr("parallel"));
+  c = frontCamera();
+  c.fovYDegrees = 180.0f;
+  EXPECT_FALSE(c.validate(&why));
+  c = frontCamera();
+  c.nearPlane = 0.0f;
+  EXPECT_FALSE(c.validate(&why));
+  FramingOptions f;
+  f.margin = 0.5f;
+  EXPECT_FALSE(f.validate(&why));
+  EXPECT_THAT(why, HasSubstr("margin"));
+}
+
+// ---------------------------------------------------------------- scene data
+
+TEST(RenderSceneTest, ValidateNamesTheBadElement) {
+  const TriMesh sphere = makeSphere(10.0f, 4, 8);
+  RenderScene s;
+  s.mesh = &sphere;
+  s.camera = frontCamera();
+  EXPECT_TRUE(s.validate().ok());
+  s.lines.push_back({{{0.0f, 0.0f, 0.0f}, {1.0f, NAN, 0.0f}}});
+  Status st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("line 0: point 1"));
+  s.lines.clear();
+  s.vertexColors.assign(3, glm::vec3(1.0f));
+  st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("vertexColors"));
+  s.vertexColors.clear();
+  s.markers.push_back({{0.0f, 0.0f, 0.0f}, {1.0f, 1.0f, 1.0f}, -2.0f});
+  st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("marker 0"));
+}
+
+TEST(RenderSceneTest, PaletteIsDeterministicAndDistinct) {
+  for (size_t i = 0; i < 12; ++i) {
+    EXPECT_EQ(paletteColor(i), paletteColor(i + 12));
+    for (size_t j = 0; j < i; ++j)
+      EXPECT_GT(glm::length(paletteColor(i) - paletteColor(j)), 0.2f) << i << " vs " << j;
+  }
+}
+
+TEST(RenderSceneTest, SrgbTransferRoundTrips) {
+  for (float v = 0.0f; v <= 1.0f; v += 0.05f) {
+    const glm::vec3 c(v, 0.5f * v, 1.0f - v);
+    const glm::vec3 back = linearToSrgb(srgbToLinear(c));
+    EXPECT_NEAR(back.x, c.x, 1e-5f);
+    EXPECT_NEAR(back.z, c.z, 1e-5f);
+  }
+  EXPECT_NEAR(srgbToLinear(glm::vec3(0.5f)).x, 0.21404f, 1e-4f);  // IEC 61966-2-1
+}
+
+// ---------------------------------------------------------------- shaders
+
+TEST(ShaderLibraryTest, EmbeddedCopiesMatchTheSourceTree) {
+  Expected<ShaderLibrary> dir = ShaderLibrary::open(kShaderDir);
+  ASSERT_TRUE(dir.ok()) << dir.error().message;
+  const ShaderLibrary embedded = ShaderLibrary::embedded();
+  size_t files = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(kShaderDir)) {
+    if (e.path().extension() != ".glsl") continue;
+    ++files;
+    const std::string name = e.path().filename().string();
+    Expected<std::string> a = dir->source(name), b = embedded.source(name);
+    ASSERT_TRUE(b.ok()) << name << " is not embedded: " << b.error().message;
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    EXPECT_EQ(*a, *b) << name;
+  }
+  EXPECT_EQ(files, embeddedShaderNames().size());
+  EXPECT_GE(files, 10u);
+}
+
+TEST(ShaderLibraryTest, ExpandsIncludesAndDefinesAfterVersion) {
+  Expected<ShaderLibrary> lib = ShaderLibrary::open(kShaderDir);
+  ASSERT_TRUE(lib.ok());
+  Expected<std::string> text = lib->source("mesh.frag.glsl", {"WIREFRAME"});
+  ASSERT_TRUE(text.ok()) << text.error().message;
+  EXPECT_EQ(text->rfind("#version 330 core\n#define WIREFRAME 1\n#line 2 0\n", 0), 0u);
+  EXPECT_THAT(*text, HasSubstr("uniform Frame"));  // from frame.glsl
+  EXPECT_THAT(*text, ::testing::Not(HasSubstr("#include")));
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("mimic_render_test_" + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+TEST(ShaderLibraryTest, MissingDirectoryAndFilesAreErrors) {
+  Expected<ShaderLibrary> none = ShaderLibrary::open("/nonexistent/mimic/shaders");
+  ASSERT_FALSE(none.ok());
+  EXPECT_THAT(none.error().message, HasSubstr("/nonexistent/mimic/shaders"));
+  TempDir dir;
+  ASSERT_TRUE(
+      writeFileAtomically(dir.path() / "a.glsl", "#version 330 core\n#include \"b.glsl\"\n"));
+  Expected<ShaderLibrary> lib = ShaderLibrary::open(dir.path());
+  ASSERT_TRUE(lib.ok());
+  Expected<std::string> a = lib->source("a.glsl");
+  ASSERT_FALSE(a.ok());
+  EXPECT_THAT(a.error().message, HasSubstr("b.glsl"));
+  EXPECT_THAT(a.error().message, HasSubstr("a.glsl:2"));
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "b.glsl", "#include \"b.glsl\"\n"));
+  a = lib->source("a.glsl");
+  ASSERT_FALSE(a.ok());
+  EXPECT_THAT(a.error().message, HasSubstr("nested"));
+}
+
+// ---------------------------------------------------------------- renderer errors
+
+TEST(RendererErrorTest, BadShaderDirectoryIsAnError) {
+  RenderOptions options;
+  options.shaderDirectory = "/nonexistent/mimic/shaders";
+  Expected<std::unique_ptr<OffscreenRenderer>> r = OffscreenRenderer::create(64, 64, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("/nonexistent/mimic/shaders"));
+}
+
+TEST(RendererErrorTest, ShaderCompileAndLinkErrorsCarryTheLog) {
+  TempDir dir;
+  for (const fs::directory_entry& e : fs::directory_iterator(kShaderDir))
+    fs::copy_file(e.path(), dir.path() / e.path().filename());
+  {
+    std::ofstream broken(dir.path() / "mesh.frag.glsl", std::ios::app);
+    broken << "\nvoid brokenFunction() { undeclaredVariable = 1.0; }\n";
+  }
+  RenderOptions options;
+  options.shaderDirectory = dir.path();
+  Expected<std::unique_ptr<OffscreenRenderer>> r = OffscreenRenderer::create(64, 64, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("mesh.frag.glsl: compile error"));
+  EXPECT_THAT(r.error().message, HasSubstr("undeclaredVariable"));  // the driver's log
+
+  fs::remove(dir.path() / "line.geom.glsl");
+  fs::copy_file(kShaderDir / "mesh.frag.glsl", dir.path() / "mesh.frag.glsl",
+                fs::copy_options::overwrite_existing);
+  r = OffscreenRenderer::create(64, 64, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("line.geom.glsl"));
+  EXPECT_THAT(r.error().message, HasSubstr("no such file"));
+
+  // A function declared but defined in no stage compiles, and fails at link time.
+  fs::copy_file(kShaderDir / "line.geom.glsl", dir.path() / "line.geom.glsl");
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "post.frag.glsl",
+                                  "#version 330 core\nout vec4 c;\nvec4 undefinedHelper();\n"
+                                  "void main() { c = undefinedHelper(); }\n"));
+  r = OffscreenRenderer::create(64, 64, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("program post: link error"));
+  EXPECT_THAT(r.error().message, HasSubstr("undefinedHelper"));
+}
+
+TEST(RendererErrorTest, BadSizesAndOptionsAreErrors) {
+  Expected<std::unique_ptr<OffscreenRenderer>> r = OffscreenRenderer::create(0, 64);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("0x64"));
+  r = OffscreenRenderer::create(1 << 20, 64);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("limit"));
+  RenderOptions options;
+  options.samples = 0;
+  r = OffscreenRenderer::create(64, 64, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("samples"));
+}
+
+// ---------------------------------------------------------------- rendering
+
+TEST_F(RenderTest, ContextIsCoreProfile) {
+  EXPECT_THAT(renderer_->context().glVersion(), HasSubstr("Core Profile"));
+  EXPECT_GE(renderer_->samples(), 1);
+}
+
+TEST_F(RenderTest, ImageIsNotBlankAndBackgroundIsAGreyGradient) {
+  const RenderResult r = render(sphereScene());
+  ASSERT_EQ(r.width, kSize);
+  ASSERT_EQ(r.rgba.size(), size_t(kSize) * kSize * 4);
+  const glm::ivec3 top = rgbAt(r, 2, 2), bottom = rgbAt(r, 2, kSize - 3);
+  EXPECT_GT(top.x, bottom.x + 20);  // lighter at the top
+  for (const glm::ivec3& c : {top, bottom}) {
+    EXPECT_LE(std::abs(c.x - c.y), 3);  // neutral grey
+    EXPECT_LE(std::abs(c.y - c.z), 3);
+  }
+  const glm::ivec3 centre = rgbAt(r, kSize / 2, kSize / 2);
+  EXPECT_GT(centre.x, centre.z + 30);  // skin: more red than blue
+  for (size_t i = 3; i < r.rgba.size(); i += 4) ASSERT_EQ(r.rgba[i], 255);
+}
+
+TEST_F(RenderTest, SilhouetteCoversTheProjectedDiscArea) {
+  const RenderResult r = render(sphereScene());
+  size_t covered = 0;
+  for (float d : r.depth) covered += std::isfinite(d) ? 1 : 0;
+  // A sphere seen from distance D subtends asin(R / D); its outline is a circle of radius
+  // f tan(asin(R / D)) pixels.
+  const float f = (kSize / 2.0f) / std::tan(glm::radians(kFovY) / 2.0f);
+  const float radiusPixels = f * std::tan(std::asin(kRadius / kEyeDistance));
+  const double expected = M_PI * radiusPixels * radiusPixels;
+  EXPECT_NEAR(double(covered) / expected, 1.0, 0.02) << covered << " vs " << expected;
+  // The colour image agrees: pixels that differ clearly from the empty background.
+  RenderScene empty = sphereScene();
+  empty.mesh = nullptr;
+  const RenderResult bg = render(empty, RenderOutputs{});
+  size_t differing = 0;
+  for (size_t p = 0; p < size_t(kSize) * kSize; ++p)
+    differing += std::abs(luminance(r.rgba, p) - luminance(bg.rgba, p)) > 2.0f ? 1 : 0;
+  EXPECT_NEAR(double(differing) / expected, 1.0, 0.03);
+}
+
+TEST_F(RenderTest, KeyLitSideIsBrighterThanTheShadowedSide) {
+  for (float side : {1.0f, -1.0f}) {
+    RenderScene s = sphereScene();
+    s.lights.key.direction = {side, 0.0f, 0.3f};  // camera space: right (+1) or left (-1)
+    s.lights.fill.intensity = 0.0f;
+    s.lights.rim.intensity = 0.0f;
+    const RenderResult r = render(s);
+    double right = 0.0, left = 0.0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x)
+        if (std::isfinite(r.depth[r.pixel(x, y)]))
+          (x >= kSize / 2 ? right : left) += luminance(r.rgba, r.pixel(x, y));
+    if (side > 0)
+      EXPECT_GT(right, 1.5 * left);
+    else
+      EXPECT_GT(left, 1.5 * right);
+  }
+}
+
+TEST_F(RenderTest, WorldSpaceLightsDoNotTurnWithTheCamera) {
+  RenderScene s = sphereScene();
+  s.lights.cameraRelative = false;
+  s.lights.key.direction = {1.0f, 0.0f, 0.0f};  // world +X
+  s.lights.fill.intensity = s.lights.rim.intensity = 0.0f;
+  s.camera.eye = {0.0f, 0.0f, -kEyeDistance};  // from behind: world +X is on the image's left
+  const RenderResult r = render(s);
+  const int dx = int(0.6f * 80.0f);
+  EXPECT_GT(luminance(r.rgba, r.pixel(kSize / 2 - dx, kSize / 2)),
+            luminance(r.rgba, r.pixel(kSize / 2 + dx, kSize / 2)) + 40.0f);
+}
+
+TEST_F(RenderTest, DepthIsLinearDistanceAlongTheViewAxis) {
+  const RenderResult r = render(sphereScene());
+  ASSERT_EQ(r.depth.size(), size_t(kSize) * kSize);
+  EXPECT_TRUE(std::isinf(r.depth[r.pixel(0, 0)]));
+  float previous = 0.0f;
+  // From the centre outward along a row the surface recedes: depth grows.
+  for (int x = kSize / 2; x < kSize / 2 + 64; x += 4) {
+    const float d = r.depth[r.pixel(x, kSize / 2)];
+    EXPECT_NEAR(d, analyticDepth(x, kSize / 2), 0.1f) << "x " << x;
+    EXPECT_GT(d, previous);
+    previous = d;
+  }
+  EXPECT_NEAR(r.depth[r.pixel(kSize / 2, kSize / 2)], kEyeDistance - kRadius, 0.1f);
+  for (int y = 70; y < 190; y += 17) {
+    const float d = r.depth[r.pixel(100, y)];
+    EXPECT_NEAR(d, analyticDepth(100, y), 0.1f) << "y " << y;
+  }
+}
+
+TEST_F(RenderTest, NormalsAreTheSpheresNormals) {
+  const RenderResult r = render(sphereScene());
+  const glm::vec3 centre = r.normals[r.pixel(kSize / 2, kSize / 2)];
+  EXPECT_GT(glm::dot(centre, glm::vec3(0.0f, 0.0f, 1.0f)), 0.999f);  // faces the camera
+  EXPECT_EQ(r.normals[r.pixel(0, 0)], glm::vec3(0.0f));
+  for (int y = 80; y < 180; y += 20)
+    for (int x = 80; x < 180; x += 20) {
+      const float depth = analyticDepth(x, y);
+      if (!std::isfinite(depth)) continue;
+      const glm::vec3 hit = glm::vec3(0.0f, 0.0f, kEyeDistance) + depth * pixelRay(x, y);
+      EXPECT_GT(glm::dot(r.normals[r.pixel(x, y)], hit / kRadius), 0.999f) << x << "," << y;
+    }
+}
+
+TEST(RendererOptionsTest, ViewSpaceNormalsFollowTheCamera) {
+  RenderOptions options;
+  options.normalSpace = NormalSpace::View;
+  std::unique_ptr<OffscreenRenderer> renderer = makeRenderer(options);
+  ASSERT_NE(renderer, nullptr);
+  const TriMesh sphere = makeSphere(kRadius, 32, 64);
+  RenderScene s;
+  s.mesh = &sphere;
+  s.camera = frontCamera();
+  s.camera.eye = {kEyeDistance, 0.0f, 0.0f};  // from +X: the world normal there is +X
+  Expected<RenderResult> r = renderer->render(s, {false, false, false, true});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->rgba.empty());
+  EXPECT_GT(glm::dot(r->normals[r->pixel(kSize / 2, kSize / 2)], glm::vec3(0.0f, 0.0f, 1.0f)),
+            0.999f);
+  // Up in the image is +y in view space.
+  const glm::vec3 upper = r->normals[r->pixel(kSize / 2, kSize / 2 - 60)];
+  EXPECT_GT(upper.y, 0.5f);
+}
+
+TEST_F(RenderTest, LinearColourEncodesToTheSrgbImage) {
+  const RenderResult r = render(sphereScene());
+  ASSERT_EQ(r.linearRgba.size(), r.rgba.size());
+  for (size_t p = 0; p < size_t(kSize) * kSize; p += 97) {
+    const glm::vec3 lin(r.linearRgba[4 * p], r.linearRgba[4 * p + 1], r.linearRgba[4 * p + 2]);
+    const glm::vec3 srgb = linearToSrgb(lin) * 255.0f;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(srgb[c], r.rgba[4 * p + c], 1.01f) << "pixel " << p;
+  }
+}
+
+TEST_F(RenderTest, PolylineInFrontShowsItsColourAndHiddenOneDoesNot) {
+  RenderScene s = sphereScene();
+  const RenderResult plain = render(s);
+  Polyline front;
+  front.points = {{-30.0f, 10.0f, kRadius + 10.0f}, {30.0f, 10.0f, kRadius + 10.0f}};
+  front.color = {0.0f, 1.0f, 0.0f};
+  front.widthPixels = 5.0f;
+  Polyline hidden;
+  hidden.points = {{-30.0f, -10.0f, -kRadius - 10.0f}, {30.0f, -10.0f, -kRadius - 10.0f}};
+  hidden.color = {1.0f, 0.0f, 1.0f};
+  hidden.widthPixels = 5.0f;
+  s.lines = {front, hidden};
+  const RenderResult r = render(s);
+  const glm::ivec2 pf = pixelOf(s.camera, {0.0f, 10.0f, kRadius + 10.0f});
+  EXPECT_EQ(rgbAt(r, pf.x, pf.y), glm::ivec3(0, 255, 0));
+  const glm::ivec2 ph = pixelOf(s.camera, {0.0f, -10.0f, -kRadius - 10.0f});
+  EXPECT_EQ(rgbAt(r, ph.x, ph.y), rgbAt(plain, ph.x, ph.y));  // untouched by the hidden line
+  // The depth and normal images show the mesh only.
+  EXPECT_EQ(r.depth, plain.depth);
+
+  s.lines[1].alwaysOnTop = true;
+  const RenderResult onTop = render(s);
+  EXPECT_EQ(rgbAt(onTop, ph.x, ph.y), glm::ivec3(255, 0, 255));
+  // Width: the line covers about 5 pixels across, not 1 and not 15.
+  int covered = 0;
+  for (int dy = -8; dy <= 8; ++dy) covered += rgbAt(r, pf.x, pf.y + dy) == glm::ivec3(0, 255, 0);
+  EXPECT_GE(covered, 3);
+  EXPECT_LE(covered, 6);
+}
+
+TEST_F(RenderTest, PolylineOnTheSurfaceIsVisibleOnlyOnTheNearSide) {
+  RenderScene s = sphereScene();
+  Polyline circle;  // the equator, its vertices on the sphere, its chords just inside it
+  for (int k = 0; k < 48; ++k) {
+    const float a = 2.0f * float(M_PI) * float(k) / 48.0f;
+    circle.points.push_back({kRadius * std::sin(a), 0.0f, kRadius * std::cos(a)});
+  }
+  circle.closed = true;
+  circle.color = {1.0f, 0.0f, 0.0f};
+  circle.widthPixels = 3.0f;
+  s.lines = {circle};
+  const RenderResult r = render(s);
+  // Midway along a chord on the near side: the chord dips inside the sphere, and the depth
+  // offset still lets it win.
+  const float mid = 2.0f * float(M_PI) * 0.5f / 48.0f;
+  const glm::vec3 onChord =
+      0.5f * (glm::vec3(0.0f, 0.0f, kRadius) +
+              glm::vec3(kRadius * std::sin(2 * mid), 0.0f, kRadius * std::cos(2 * mid)));
+  const glm::ivec2 p = pixelOf(s.camera, onChord);
+  EXPECT_EQ(rgbAt(r, p.x, p.y), glm::ivec3(255, 0, 0));
+  // The far half projects onto the same row; nowhere on the visible disc away from the near
+  // half's projection does red appear.
+  const glm::ivec2 above = pixelOf(s.camera, {0.0f, 12.0f, kRadius});
+  EXPECT_NE(rgbAt(r, above.x, above.y), glm::ivec3(255, 0, 0));
+}
+
+TEST_F(RenderTest, MarkersAreDiscsHiddenBehindTheSurface) {
+  RenderScene s = sphereScene();
+  const RenderResult plain = render(s, RenderOutputs{});
+  Marker visible{{0.0f, 0.0f, kRadius}, {1.0f, 1.0f, 0.0f}, 6.0f};
+  Marker hidden{{20.0f, 20.0f, -kRadius}, {0.0f, 1.0f, 1.0f}, 6.0f};
+  s.markers = {visible, hidden};
+  const RenderResult r = render(s, RenderOutputs{});
+  const glm::ivec2 pv = pixelOf(s.camera, visible.position);
+  EXPECT_EQ(rgbAt(r, pv.x, pv.y), glm::ivec3(255, 255, 0));
+  EXPECT_NE(rgbAt(r, pv.x + 9, pv.y), glm::ivec3(255, 255, 0));  // radius 6, not more
+  const glm::ivec2 ph = pixelOf(s.camera, hidden.position);
+  EXPECT_EQ(rgbAt(r, ph.x, ph.y), rgbAt(plain, ph.x, ph.y));
+  s.markers[1].alwaysOnTop = true;
+  const RenderResult onTop = render(s, RenderOutputs{});
+  EXPECT_EQ(rgbAt(onTop, ph.x, ph.y), glm::ivec3(0, 255, 255));
+}
+
+TEST_F(RenderTest, SameSceneTwiceIsByteIdentical) {
+  RenderScene s = sphereScene();
+  s.lines.push_back({{{-60.0f, 0.0f, 60.0f}, {60.0f, 30.0f, 60.0f}}, {0.2f, 0.4f, 1.0f}, 3.0f});
+  s.markers.push_back({{10.0f, 10.0f, 48.0f}});
+  s.wireframe = true;
+  const RenderResult a = render(s);
+  const RenderResult b = render(s);
+  EXPECT_EQ(a.rgba, b.rgba);
+  EXPECT_EQ(a.linearRgba, b.linearRgba);
+  EXPECT_EQ(a.depth, b.depth);
+  EXPECT_EQ(a.normals, b.normals);
+}
+
+TEST_F(RenderTest, UpdatedVerticesRenderAsAFreshRendererWould) {
+  TriMesh moving = makeSphere(kRadius, 24, 48);
+  RenderScene s = sphereScene();
+  s.mesh = &moving;
+  const RenderResult before = render(s);
+  for (glm::vec3& p : moving.positions) p = glm::vec3(1.2f * p.x, 0.8f * p.y, p.z + 5.0f);
+  moving.normals.clear();  // computed by the renderer
+  const RenderResult after = render(s);
+  EXPECT_NE(before.rgba, after.rgba);
+  std::unique_ptr<OffscreenRenderer> fresh = makeRenderer();
+  ASSERT_NE(fresh, nullptr);
+  Expected<RenderResult> reference = fresh->render(s, RenderOutputs::all());
+  ASSERT_TRUE(reference.ok()) << reference.error().message;
+  EXPECT_EQ(after.rgba, reference->rgba);
+  EXPECT_EQ(after.depth, reference->depth);
+  // Then a mesh of another topology in the same buffers, and back.
+  const TriMesh plane = makePlane(80.0f, 10);
+  s.mesh = &plane;
+  const RenderResult planeImage = render(s);
+  EXPECT_NEAR(planeImage.depth[planeImage.pixel(kSize / 2, kSize / 2)], kEyeDistance, 0.01f);
+  s.mesh = &moving;
+  EXPECT_EQ(render(s).rgba, after.rgba);
+}
+
+TEST_F(RenderTest, ResultStorageIsReusedAcrossFrames) {
+  RenderScene s = sphereScene();
+  RenderResult result;
+  ASSERT_TRUE(renderer_->render(s, RenderOutputs::all(), &result).ok());
+  const uint8_t* pixels = result.rgba.data();
+  const float* depth = result.depth.data();
+  ASSERT_TRUE(renderer_->render(s, RenderOutputs::all(), &result).ok());
+  EXPECT_EQ(result.rgba.data(), pixels);
+  EXPECT_EQ(result.depth.data(), depth);
+  // Asking for more than was drawn is an error, not stale data.
+  ASSERT_TRUE(renderer_->draw(s, RenderOutputs{}).ok());
+  Status st = renderer_->readBack(RenderOutputs::all(), &result);
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("did not produce"));
+}
+
+TEST_F(RenderTest, WireframeAndVertexColoursChangeTheSurface) {
+  RenderScene s = sphereScene();
+  const RenderResult plain = render(s, RenderOutputs{});
+  s.wireframe = true;
+  const RenderResult wire = render(s, RenderOutputs{});
+  size_t darker = 0;
+  for (size_t p = 0; p < size_t(kSize) * kSize; ++p)
+    darker += luminance(wire.rgba, p) + 30.0f < luminance(plain.rgba, p) ? 1 : 0;
+  EXPECT_GT(darker, 500u);  // edges drawn
+  s.wireframe = false;
+  s.vertexColors.assign(sphere_->vertexCount(), glm::vec3(0.2f, 0.2f, 1.0f));
+  const RenderResult blue = render(s, RenderOutputs{});
+  const glm::ivec3 c = rgbAt(blue, kSize / 2, kSize / 2);
+  EXPECT_GT(c.z, c.x);  // blue now dominates the skin's red
+}
+
+TEST_F(RenderTest, InvalidSceneIsAnErrorNotACrash) {
+  RenderScene s = sphereScene();
+  s.markers.push_back({{NAN, 0.0f, 0.0f}});
+  Expected<RenderResult> r = renderer_->render(s);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, HasSubstr("marker 0"));
+  s = sphereScene();
+  s.camera.up = glm::vec3(0.0f);
+  EXPECT_FALSE(renderer_->render(s).ok());
+}
+
+TEST_F(RenderTest, ResizeChangesTheOutputSize) {
+  ASSERT_TRUE(renderer_->resize(96, 48).ok());
+  Expected<RenderResult> r = renderer_->render(sphereScene(), RenderOutputs::all());
+  ASSERT_TRUE(renderer_->resize(kSize, kSize).ok());
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->width, 96);
+  EXPECT_EQ(r->height, 48);
+  EXPECT_EQ(r->rgba.size(), 96u * 48u * 4u);
+  EXPECT_EQ(r->depth.size(), 96u * 48u);
+  EXPECT_FALSE(renderer_->resize(0, 10).ok());
+}
+
+// ---------------------------------------------------------------- PNG
+
+TEST(PngTest, WriteThenReadRoundTrips) {
+  TempDir dir;
+  const int w = 37, h = 19;  // odd sizes catch row-stride mistakes
+  std::vector<uint8_t> rgba(size_t(w) * h * 4);
+  std::mt19937 rng(7);
+  for (uint8_t& b : rgba) b = uint8_t(rng() & 0xff);
+  const fs::path path = dir.path() / "image.png";
+  Status st = writePng(path, w, h, rgba);
+  ASSERT_TRUE(st.ok()) << st.error().message;
+  Expected<RgbaImage> back = readPng(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->width, w);
+  EXPECT_EQ(back->height, h);
+  EXPECT_EQ(back->rgba, rgba);
+  // Only the PNG itself is left: the temporary file was renamed.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
+}
+
+TEST_F(RenderTest, RenderedImageSurvivesAPngRoundTrip) {
+  TempDir dir;
+  const RenderResult r = render(sphereScene(), RenderOutputs{});
+  ASSERT_TRUE(writePng(dir.path() / "sphere.png", r.width, r.height, r.rgba).ok());
+  Expected<RgbaImage> back = readPng(dir.path() / "sphere.png");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->rgba, r.rgba);
+}
+
+TEST(PngTest, BadInputsAreErrorsNamingThePath) {
+  TempDir dir;
+  Status st = writePng(dir.path() / "a.png", 4, 4, std::vector<uint8_t>(10));
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("a.png"));
+  st = writePng(dir.path() / "missing" / "b.png", 1, 1, std::vector<uint8_t>(4));
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("missing"));
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "c.png", "not a png at all"));
+  Expected<RgbaImage> img = readPng(dir.path() / "c.png");
+  ASSERT_FALSE(img.ok());
+  EXPECT_THAT(img.error().message, HasSubstr("c.png"));
+  EXPECT_FALSE(readPng(dir.path() / "none.png").ok());
+}
+
+}  // namespace
+}  // namespace mimic
