@@ -3,16 +3,19 @@
 // handling, degenerate input, bad-start detection, and the `mimic fit-cylinder` command.
 #include "mimic/geometry/cylinder_fit.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
-#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
 namespace mimic {
@@ -402,6 +405,27 @@ TEST_P(CylinderFitTest, StartOrthogonalToTheAxisIsReportedAsABadStart) {
   }
 }
 
+TEST_P(CylinderFitTest, FixingTheAnswersLargestCoordinateExtendsTheBasinTo50Degrees) {
+  // Paper: the fixed coordinate must not be orthogonal to the answer. A start 50 degrees off
+  // a vertical axis has its largest component across it, so Auto fixes the wrong coordinate
+  // and the start is reported bad; fixing y (a face's axis is near vertical) converges.
+  ArcSpec spec;
+  const std::vector<glm::dvec3> pts = arcPoints(spec);
+  const Cylinder start{glm::dvec3(0, 0, -10), rotate(spec.axis, {0, 0, 1}, rad(50.0)), 70.0};
+  CylinderFitOptions fixY = options();
+  fixY.fixedCoordinate = FixedCoordinate::Y;
+  Expected<CylinderFitSummary> good = fitCylinder(pts, start, fixY);
+  ASSERT_TRUE(good);
+  EXPECT_TRUE(good->usable) << (good->warnings.empty() ? "" : good->warnings[0]);
+  EXPECT_LT(lineAngleDeg(good->cylinder.axis, spec.axis), 0.5);
+  EXPECT_NEAR(good->cylinder.radius, spec.radius, 0.005 * spec.radius);
+  Expected<CylinderFitSummary> bad = fitCylinder(pts, start, options());
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->fixedCoordinate, 0);
+  EXPECT_TRUE(bad->badStart);
+  EXPECT_FALSE(bad->usable);
+}
+
 TEST_P(CylinderFitTest, ForcedFixedCoordinateThatIsNearZeroInTheStartIsAnError) {
   ArcSpec spec;
   const std::vector<glm::dvec3> pts = arcPoints(spec);
@@ -610,6 +634,157 @@ TEST(CylinderEnergyNames, ParseAndPrintRoundTrip) {
     EXPECT_EQ(*back, e);
   }
   EXPECT_FALSE(parseCylinderEnergy("geometric"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The `mimic fit-cylinder` command.
+
+struct CommandRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CommandRun runMimic(const std::string& args) {
+  const std::filesystem::path errFile = std::filesystem::temp_directory_path() /
+                                        ("mimic_fit_cylinder_err_" + std::to_string(getpid()));
+  const std::string cmd = std::string(MIMIC_BINARY) + " " + args + " 2>" + errFile.string();
+  CommandRun run;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return run;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) run.out.append(buf, n);
+  const int status = pclose(pipe);
+  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream err(errFile);
+  run.err.assign(std::istreambuf_iterator<char>(err), {});
+  std::filesystem::remove(errFile);
+  return run;
+}
+
+size_t lineCount(const std::string& s) {
+  return size_t(std::count(s.begin(), s.end(), '\n'));
+}
+
+class FitCylinderCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("mimic_fit_cylinder_test_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir_);
+    // A 120-degree, 150 mm tall patch of the cylinder r = 80 about the axis through (10, 0, -20)
+    // along (0.1, 1, 0), facing +Z, written as OFF by hand (independent of Mimic's writers).
+    const glm::dvec3 axis = glm::normalize(glm::dvec3(0.1, 1.0, 0.0));
+    const glm::dvec3 front = glm::normalize(glm::dvec3(0, 0, 1) - axis.z * axis);
+    const glm::dvec3 side = glm::cross(axis, front);
+    const int nu = 40, nv = 30;
+    std::ofstream off(mesh());
+    off << "OFF\n" << (nu + 1) * (nv + 1) << " " << 2 * nu * nv << " 0\n";
+    off.precision(17);
+    for (int j = 0; j <= nv; ++j)
+      for (int i = 0; i <= nu; ++i) {
+        const double th = rad(-60.0 + 120.0 * i / nu), h = -75.0 + 150.0 * j / nv;
+        const glm::dvec3 p =
+            glm::dvec3(10, 0, -20) + h * axis + 80.0 * (std::cos(th) * front + std::sin(th) * side);
+        off << p.x << " " << p.y << " " << p.z << "\n";
+      }
+    auto id = [&](int i, int j) { return j * (nu + 1) + i; };
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        off << "3 " << id(i, j) << " " << id(i + 1, j) << " " << id(i + 1, j + 1) << "\n";
+        off << "3 " << id(i, j) << " " << id(i + 1, j + 1) << " " << id(i, j + 1) << "\n";
+      }
+    axis_ = axis;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string mesh() const { return (dir_ / "patch.off").string(); }
+
+  std::filesystem::path dir_;
+  glm::dvec3 axis_;
+};
+
+TEST_F(FitCylinderCommand, PrintsTheFittedCylinder) {
+  const CommandRun text = runMimic("fit-cylinder " + mesh());
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_TRUE(text.err.empty()) << text.err;
+  for (const char* field : {"origin:", "axis:", "radius: 80", "residual: rms", "termination:"})
+    EXPECT_NE(text.out.find(field), std::string::npos) << field << "\n" << text.out;
+
+  const CommandRun json = runMimic("fit-cylinder " + mesh() + " --json");
+  ASSERT_EQ(json.code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_NEAR(j["radius"].get<double>(), 80.0, 1e-4);
+  const glm::dvec3 axis(j["axis"][0].get<double>(), j["axis"][1].get<double>(),
+                        j["axis"][2].get<double>());
+  EXPECT_LT(lineAngleDeg(axis, axis_), 1e-3);
+  const glm::dvec3 origin(j["origin"][0].get<double>(), j["origin"][1].get<double>(),
+                          j["origin"][2].get<double>());
+  EXPECT_LT(distanceToAxis(glm::dvec3(10, 0, -20), origin, axis), 1e-3);
+  EXPECT_LT(j["rms_residual"].get<double>(), 1e-4);  // float vertices
+  EXPECT_GE(j["max_residual"].get<double>(), j["rms_residual"].get<double>());
+  EXPECT_EQ(j["termination"], "CONVERGENCE");
+  EXPECT_EQ(j["energy"], "paper");
+  EXPECT_EQ(j["points"], 41 * 31);
+  EXPECT_TRUE(j["usable"].get<bool>());
+  EXPECT_GT(j["iterations"].get<int>(), 0);
+}
+
+TEST_F(FitCylinderCommand, UsesTheGivenStartAndEnergy) {
+  const CommandRun run =
+      runMimic("fit-cylinder " + mesh() + " --init=0,0,0,0.3,1,0.2,60 --energy normalized --json");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["energy"], "normalized");
+  EXPECT_EQ(j["initial"]["radius"], 60.0);
+  EXPECT_EQ(j["fixed_coordinate"], "y");
+  EXPECT_NEAR(j["radius"].get<double>(), 80.0, 1e-4);
+}
+
+TEST_F(FitCylinderCommand, OrthogonalStartFailsNamingTheBadStart) {
+  const CommandRun run = runMimic("fit-cylinder " + mesh() + " --init 0,0,0,1,0,0,80");
+  EXPECT_EQ(run.code, 1);
+  EXPECT_EQ(lineCount(run.err), 1u) << run.err;
+  EXPECT_NE(run.err.find("bad start"), std::string::npos) << run.err;
+  // Forcing the x coordinate of a start along y: refused before solving.
+  const CommandRun forced = runMimic("fit-cylinder " + mesh() + " --init 0,0,0,0,1,0,80 --fixed x");
+  EXPECT_EQ(forced.code, 1);
+  EXPECT_NE(forced.err.find("held fixed"), std::string::npos) << forced.err;
+  // A start 50 degrees off, rescued by fixing y.
+  const CommandRun rescued =
+      runMimic("fit-cylinder " + mesh() + " --init 0,0,0,0.766,0.643,0,70 --fixed y --json");
+  ASSERT_EQ(rescued.code, 0) << rescued.err;
+  EXPECT_NEAR(nlohmann::json::parse(rescued.out)["radius"].get<double>(), 80.0, 1e-3);
+}
+
+TEST_F(FitCylinderCommand, BadMeshOrBadInitFailsWithOneLine) {
+  struct Case {
+    std::string args, words;
+  };
+  for (const Case& c : {Case{"fit-cylinder " + (dir_ / "missing.off").string(), "missing.off"},
+                        Case{"fit-cylinder " + mesh() + " --init 1,2,3", "expected 7"},
+                        Case{"fit-cylinder " + mesh() + " --init 0,0,0,0,1,0,abc", "'abc'"},
+                        Case{"fit-cylinder " + mesh() + " --init 0,0,0,0,1,0,-5", "radius"},
+                        Case{"fit-cylinder " + mesh() + " --init 0,0,0,0,0,0,80", "axis is zero"},
+                        Case{"fit-cylinder " + mesh() + " --init 0,0,0,0,1,0,nan", "'nan'"}}) {
+    const CommandRun run = runMimic(c.args);
+    EXPECT_EQ(run.code, 1) << c.args;
+    EXPECT_EQ(lineCount(run.err), 1u) << run.err;
+    EXPECT_NE(run.err.find(c.words), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("mimic fit-cylinder: "), std::string::npos) << run.err;
+  }
+  // Too few distinct points to fit: a single triangle.
+  std::ofstream((dir_ / "tri.off").string()) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const CommandRun tiny = runMimic("fit-cylinder " + (dir_ / "tri.off").string());
+  EXPECT_EQ(tiny.code, 1);
+  EXPECT_NE(tiny.err.find("at least 5 points"), std::string::npos) << tiny.err;
+}
+
+TEST_F(FitCylinderCommand, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(runMimic("fit-cylinder").code, 2);
+  EXPECT_EQ(runMimic("fit-cylinder " + mesh() + " --energy geometric").code, 2);
+  EXPECT_EQ(runMimic("fit-cylinder " + mesh() + " --max-iterations 0").code, 2);
+  EXPECT_EQ(runMimic("fit-cylinder " + mesh() + " --bogus").code, 2);
+  EXPECT_EQ(runMimic("fit-cylinder " + mesh() + " --fixed w").code, 2);
 }
 
 }  // namespace

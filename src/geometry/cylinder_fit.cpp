@@ -359,19 +359,18 @@ void judge(const CylinderFitOptions& options, const PointSet& set, const glm::dv
     s->warnings.push_back("the axis turned " + num(s->axisTurnDeg) +
                           " deg from the initial one: the start was far from the answer");
   if (usable && s->rmsRadialResidual > options.warnRelativeRms * r) {
-    // A start orthogonal to the answer usually settles in a poor local minimum around its own
-    // axis rather than collapsing d_k. Tell it from points that are just not cylindrical: the
-    // automatic start's linear circle fits find a much better cylinder about a far axis.
+    // A start far from the answer usually settles in a poor local minimum about an axis of its
+    // own rather than collapsing d_k. Tell that from points that are just not cylindrical: the
+    // automatic start's linear circle fits find a much better cylinder.
     const Candidate probe = bestCandidate(set);
-    const double apart = std::isfinite(probe.rms) ? lineAngleDeg(probe.cylinder.axis, a0) : 0.0;
-    if (std::isfinite(probe.rms) && probe.rms < 0.5 * s->rmsRadialResidual &&
-        apart > options.warnAxisTurnDeg) {
+    if (std::isfinite(probe.rms) && probe.rms < 0.5 * s->rmsRadialResidual) {
       s->badStart = true;
       reject("bad start: the fit settled in a poor local minimum (RMS radial residual " +
              num(s->rmsRadialResidual) + " mm, " + num(100.0 * s->rmsRadialResidual / r) +
              "% of the radius) while the points fit a cylinder about axis " +
-             vecStr(probe.cylinder.axis) + ", " + num(apart) + " deg from the initial axis, " +
-             "with RMS " + num(probe.rms) + " mm: restart near that axis");
+             vecStr(probe.cylinder.axis) + " (" + num(lineAngleDeg(probe.cylinder.axis, a0)) +
+             " deg from the initial axis) with RMS " + num(probe.rms) +
+             " mm: restart near that axis");
     } else {
       s->warnings.push_back("poor fit: the RMS radial residual " + num(s->rmsRadialResidual) +
                             " mm is " + num(100.0 * s->rmsRadialResidual / r) + "% of the radius");
