@@ -105,8 +105,8 @@ def relief(s, y):
     r += 5.0 * g2(a, y, 30, 17, 20, 6)
     r += 3.0 * g2(s, y, 0, 14, 10, 7)
     # Eye sockets, the eyeball under the lids, the palpebral fissure and the lid creases.
-    r -= 13.0 * g2(a, y, 32, 1, 13, 10)
-    r += 9.0 * g2(a, y, 32, 0, 10, 7)
+    r -= 15.0 * g2(a, y, 32, 1, 13, 10)
+    r += 10.0 * g2(a, y, 32, 0, 10, 7)
     eye_span = math.exp(-((a - 32) / 15.5) ** 4)
     r -= 2.5 * eye_span * gauss(y, 0, 1.5)
     r -= 1.2 * eye_span * gauss(y, 8, 1.5)
@@ -115,8 +115,8 @@ def relief(s, y):
     r += catmull_rom_1d(NOSE_PROFILE, y) * gauss(s, 0, catmull_rom_1d(NOSE_WIDTH, y))
     r += 3.0 * g2(s, y, 0, -37, 6, 4)
     r += 7.0 * g2(a, y, 15, -40, 5, 5)
-    r -= 2.0 * g2(a, y, 21, -38, 3, 5)
-    r -= 3.0 * g2(a, y, 7, -46, 3, 2.5)
+    r -= 1.2 * g2(a, y, 21, -38, 3, 5)
+    r -= 1.2 * g2(a, y, 7, -45, 3, 2.5)
     # Cheeks and cheekbones; a slight hollow at the temples.
     r += 7.0 * g2(a, y, 44, -28, 18, 16)
     r += 4.0 * g2(a, y, 55, -10, 14, 8)
