@@ -3,10 +3,10 @@
 // or a face is projected before it is flattened.
 //
 // A cylinder is an axis line (a point G on it and a direction d) and a radius r. The fit
-// minimises, over the input points P_i (millimetres),
+// minimises E = sum_i r_i^2 over the input points P_i (millimetres), with residuals
 //
-//   Paper energy (eq. 1):  E = sum_i r_i^2,   r_i = |GP_i ^ d|^2 - r^2 |d|^2          (mm^4 *
-//   |d|^2) Normalized energy:     E = sum_i r_i^2,   r_i = |GP_i ^ d|^2 / |d|^2 - r^2        (mm^2)
+//   Paper (eq. 1):  r_i = |GP_i ^ d|^2 - r^2 |d|^2        (mm^2 |d|^2)
+//   Normalized:     r_i = |GP_i ^ d|^2 / |d|^2 - r^2      (mm^2)
 //
 // where ^ is the cross product, so |GP_i ^ d| / |d| is the distance from P_i to the axis. The
 // paper's residual scales with |d|^2 and so biases the axis toward the coordinate axis whose
@@ -17,17 +17,17 @@
 // Parameterisation and gauge (as in the paper): one coordinate k of d is held at its initial
 // value (by default the largest-magnitude component of the unit initial axis), the other two are
 // free: d = (alpha, beta, Z0) up to permutation. That fixes d's scale and requires the answer
-// not to be orthogonal to the start. G may slide along the axis without changing E, so G's
-// coordinate k is held at the points' centroid: G moves in the plane x_k = c_k, which every
-// admissible d (d_k = Z0 != 0) crosses. The reported origin is then moved to the point of the
+// not to be (near) orthogonal to that coordinate axis. G may slide along the axis without changing
+// E, so G's coordinate k is held at the points' centroid: G moves in the plane x_k = c_k, which
+// every admissible d (d_k = Z0 != 0) crosses. The reported origin is then moved to the point of the
 // axis nearest the centroid.
 //
 // Errors (Expected): fewer than 5 points, a non-finite point, all points coincident or on one
 // line, invalid options, an invalid initial cylinder (non-finite, zero axis, radius <= 0), a
-// forced fixed coordinate that is zero in the initial axis. A solve that runs but lands on an
-// unusable cylinder (start orthogonal to the answer, radius <= 0 or huge against the points'
-// extent, solver failure) is not an Error: the summary says so in `usable`, `badStart` and
-// `warnings`, so a caller can show the user what went wrong with their start.
+// fixed coordinate whose axis is more than maxAngleToFixedAxisDeg from the initial axis. A solve
+// that runs but lands on an unusable cylinder (start orthogonal to the answer, radius <= 0 or huge
+// against the points' extent, solver failure) is not an Error: the summary says so in `usable`,
+// `badStart` and `warnings`, so a caller can show the user what went wrong with their start.
 //
 // Ceres Solver minimises the energy (Levenberg-Marquardt by default, the paper's conjugate
 // gradients on request) with the analytic Jacobian below; Ceres does not appear in this header.
@@ -43,9 +43,9 @@ namespace mimic {
 
 struct Cylinder {
   glm::dvec3 origin{0.0};  // a point on the axis, mm
-  glm::dvec3 axis{0.0, 1.0,
-                  0.0};  // direction; unit length in results, any non-zero length as input
-  double radius = 0.0;   // mm, > 0
+  // Direction: unit length in results, any non-zero length as input.
+  glm::dvec3 axis{0.0, 1.0, 0.0};
+  double radius = 0.0;  // mm, > 0
 };
 
 // Checks a user-supplied cylinder: finite, non-zero axis, finite radius > 0. The error names
@@ -75,7 +75,8 @@ struct CylinderFitOptions {
 
   // Bad-start and sanity thresholds (see docs/cylinder.md, "Detecting a bad start").
   // The start is reported bad when the final axis makes more than this angle with the
-  // coordinate axis k that was held fixed (d_k collapsing against the free components).
+  // coordinate axis k that was held fixed (d_k collapsing against the free components); a
+  // start already that far from its fixed coordinate axis is an Error.
   double maxAngleToFixedAxisDeg = 75.0;
   // A final axis turned further than this from the initial one is warned about.
   double warnAxisTurnDeg = 45.0;
@@ -83,7 +84,8 @@ struct CylinderFitOptions {
   // point to the centroid; beyond it the data are near planar or the solve ran away.
   double maxRadiusToExtent = 50.0;
   // RMS radial residual above this fraction of the radius is warned about as a poor fit (a
-  // face is no cylinder: expect a few percent), and then prompts the bad-start probe.
+  // face is no cylinder: expect a few percent). It also prompts the bad-start probe: when the
+  // automatic start's circle fits find less than half this fit's RMS, the start was bad.
   double warnRelativeRms = 0.10;
   // Points spanning less than this angle around the axis are warned about as near planar: the
   // radius is then poorly determined (and the algebraic energies prefer a finite one).
@@ -113,9 +115,9 @@ struct CylinderFitSummary {
   int iterations = 0;       // accepted + rejected steps
   double solveSeconds = 0.0;
 
-  bool converged = false;             // Ceres reported CONVERGENCE
-  bool badStart = false;              // the start was (near) orthogonal to the answer
-  bool usable = false;                // finite, sane radius, not a bad start, solver did not fail
+  bool converged = false;  // Ceres reported CONVERGENCE
+  bool badStart = false;   // the start was too far from the answer (see maxAngleToFixedAxisDeg)
+  bool usable = false;     // finite, sane radius, not a bad start, solver did not fail
   std::vector<std::string> warnings;  // one sentence each; the first says why when !usable
 };
 
