@@ -1,13 +1,36 @@
 #pragma once
-// Reading and writing triangle meshes: OBJ, PLY, OFF, STL (through OpenMesh) and glTF 2.0 /
-// GLB (through tinygltf), chosen by the file's extension (case-insensitive).
+// Reading and writing triangle meshes: OBJ, PLY (ASCII and binary), OFF, STL (ASCII and binary)
+// through OpenMesh, and glTF 2.0 (.gltf with embedded or external buffers, .glb) through
+// tinygltf; chosen by the file's extension (case-insensitive).
 //
-// Contract: readMesh returns a mesh that passes checkMesh() (finite coordinates, indices in
-// range, manifold unless options say otherwise), triangulating polygons; or an Error whose
-// message starts with the path and says what is wrong (missing, empty, truncated, unknown
-// format, NaN, index out of range, non-manifold). It never crashes on malformed input.
-// writeMesh writes atomically (temporary file, then rename) and includes normals (computed if
-// the mesh has none).
+// Reading. readMesh(path) = readFile(path) + readMeshFromBytes(bytes, format, path). The result
+// passes checkMesh() (finite coordinates, indices in range, no repeated corner, manifold unless
+// options say otherwise) and has finite texture coordinates; polygons are fan-triangulated.
+// Per-corner OBJ normals and texture coordinates become per-vertex ones (the last corner that
+// names a vertex wins); vertices that get none have their normal computed (area-weighted, as
+// computeVertexNormals) and texture coordinate (0, 0). `normals` and `uvs` stay empty when the
+// file has none. STL has no shared vertices: corners at the same position become one vertex,
+// and a facet whose corners coincide is an error. glTF: every triangle primitive (TRIANGLES,
+// TRIANGLE_STRIP, TRIANGLE_FAN) of every mesh reachable from the default scene (or of every
+// mesh when the file has no scene) is merged into one TriMesh with node transforms applied
+// (winding kept outward under mirroring); positions go from glTF's metres to millimetres.
+// Every failure is an Error whose message starts with the path (or sourceName) and says what
+// is wrong: missing file, directory, empty, unknown extension, truncated or garbled content,
+// unsupported variant, no faces, non-finite coordinate, index out of range, non-manifold.
+// Malformed input never crashes or hangs. OpenMesh's readers trust their input (they loop on
+// declared counts, misread comments and colours, drop faces they cannot add), so Mimic parses
+// each OBJ/OFF/PLY/STL file strictly first, hands OpenMesh the same numbers in the one layout
+// it reads correctly, and checks that OpenMesh's counts, positions and faces match its own.
+//
+// Writing. writeMesh writes atomically (temporary file beside the target, then rename) and
+// always includes per-vertex normals (computed when the mesh has none; normalised otherwise)
+// and texture coordinates when the mesh has them (not STL, which cannot store them). Floats are
+// written with enough digits (or as raw binary) to read back bit-identical, except glTF whose
+// positions are divided by 1000 (millimetres to metres). The mesh must pass
+// checkMesh(requireManifold = false); otherwise the Error names the path and the problem.
+//
+// Thread safety: OpenMesh's readers and writers are process-wide singletons with state, so
+// Mimic serialises its calls into them; the functions below may be called from any thread.
 
 #include <filesystem>
 #include <string>
@@ -19,21 +42,37 @@ namespace mimic {
 
 enum class MeshFormat { Obj, Ply, Off, Stl, Gltf, Glb };
 
+// Lower-case extension without the dot ("obj", ..., "glb").
+const char* meshFormatExtension(MeshFormat format);
+
 // Format from the extension, or an Error naming the path and the extensions Mimic knows.
 Expected<MeshFormat> meshFormatFromPath(const std::filesystem::path& path);
 
 struct MeshReadOptions {
   bool requireManifold = true;
+  // Where a .gltf's external buffer URIs are resolved. Empty: readMesh uses the file's own
+  // directory, readMeshFromBytes refuses external buffers (the bytes must be self-contained).
+  std::filesystem::path resourceDirectory;
 };
 
 Expected<TriMesh> readMesh(const std::filesystem::path& path, const MeshReadOptions& options = {});
 
+// Parses `bytes` as `format`. `sourceName` (usually the path) starts every error message.
+Expected<TriMesh> readMeshFromBytes(const std::string& bytes, MeshFormat format,
+                                    const std::string& sourceName,
+                                    const MeshReadOptions& options = {});
+
 struct MeshWriteOptions {
-  std::string name = "mimic_face";  // mesh/node name in formats that have one
+  std::string name = "mimic_face";  // mesh/node name in formats that have one (glTF)
   bool binary = true;               // PLY and STL: binary rather than ASCII
 };
 
 Status writeMesh(const std::filesystem::path& path, const TriMesh& mesh,
                  const MeshWriteOptions& options = {});
+
+// The bytes writeMesh would write; `sourceName` starts every error message.
+Expected<std::string> writeMeshToBytes(const TriMesh& mesh, MeshFormat format,
+                                       const std::string& sourceName,
+                                       const MeshWriteOptions& options = {});
 
 }  // namespace mimic
