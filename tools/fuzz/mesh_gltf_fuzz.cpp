@@ -1,0 +1,7 @@
+// libFuzzer target: readMeshFromBytes as glTF, JSON or GLB by content (see mesh_fuzz_common.h for
+// what it checks).
+#include "mesh_fuzz_common.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return mimic::fuzz::readMeshInput(data, size, mimic::MeshFormat::Gltf);
+}

@@ -1,0 +1,6 @@
+// libFuzzer target: readMeshFromBytes as OBJ (see mesh_fuzz_common.h for what it checks).
+#include "mesh_fuzz_common.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return mimic::fuzz::readMeshInput(data, size, mimic::MeshFormat::Obj);
+}
