@@ -1,0 +1,91 @@
+#pragma once
+// Transfer of the reference wrinkle mask to a new face (Viaud & Yahia 1992, section 3.2).
+//
+// In: a wrinkle mask (normally referenceMask()), the new face as a TriMesh (mm), and the new
+// face's landmarks (landmarks.h). Out: a WrinkleMask with the same wrinkles, points and (u, v)
+// whose control grid lies on the new face, plus a report.
+//
+// Pipeline:
+//  1. Cylinders: the mask's tessellated mesh and the face's vertices are each fitted with a
+//     cylinder (cylinder_fit.h), starting from an axis along forehead_top - chin (the face's
+//     own up) through the points' centroid, pushed back by the points' extent.
+//  2. Charts: both are unrolled facing the direction from the eye midpoint toward the nose tip
+//     (orthogonalised to the axis), so the seam is behind the head.
+//  3. Springs: the mask's control points, flattened, are the nodes of a grid spring mesh
+//     (rows, columns and both diagonals); each characteristic point that has a landmark adds a
+//     node tied by springs to the four interior control points around it, all rest lengths from
+//     the reference chart. Those nodes are fixed at their landmarks' positions in the new chart
+//     and the grid is relaxed (spring_relaxation.h) from an inverse-distance-weighted guess.
+//  4. Projection: each relaxed interior control point is unflattened onto the new cylinder and
+//     a ray along the cylinder's radial direction, cast both ways, meets the face (BVH). Where
+//     it misses (holes, the face's border), the closest point of the surface is taken instead
+//     and counted as a fallback. Outer-ring control points, which only shape the border tangents
+//     and usually lie beyond the face, are extrapolated: placed at the reference's radial offset
+//     from the new cylinder. Because the spline surface passes through a characteristic
+//     point's (u, v) only approximately where its four control points were pinned, the pinned
+//     targets are then shifted by the residual measured in the new chart and the relaxation is
+//     restarted from its state, targetCorrections times.
+//
+// Errors (Expected): an invalid mask, a face that fails checkMesh (non-manifold allowed) or
+// has no triangles, landmarks that fail checkLandmarks, a landmark farther than
+// maxLandmarkDistance from the face (named), invalid options, a cylinder fit that fails or is
+// unusable (its first warning), a relaxation error.
+
+#include <string>
+#include <vector>
+
+#include "mimic/geometry/cylinder_fit.h"
+#include "mimic/geometry/mesh.h"
+#include "mimic/mask/mask_tessellation.h"
+#include "mimic/mask/wrinkle_mask.h"
+#include "mimic/transfer/landmarks.h"
+#include "mimic/transfer/spring_relaxation.h"
+#include "mimic/util/expected.h"
+
+namespace mimic {
+
+struct TransferOptions {
+  CylinderFitOptions cylinder;
+  // Looser than RelaxationOptions' defaults: 1e-4 of a ~10 mm cell is a micrometre, far below
+  // what the projection onto the face resolves.
+  RelaxationOptions relaxation = [] {
+    RelaxationOptions o;
+    o.speedTolerance = 1e-5;
+    o.forceTolerance = 1e-4;
+    return o;
+  }();
+  TessellationOptions tessellation;   // for the reference mesh and the report's wrinkle vertices
+  double maxLandmarkDistance = 10.0;  // mm from the face surface
+  // Passes that shift the pinned targets by the residual left in the chart and relax again
+  // (step 4 of the pipeline); 0 keeps the first relaxation.
+  int targetCorrections = 3;
+
+  bool validate(std::string* error) const;
+};
+
+struct LandmarkResidual {
+  std::string id;
+  double distance = 0.0;  // mm, transferred point on the new mask surface to its landmark
+};
+
+struct TransferReport {
+  Cylinder referenceCylinder, faceCylinder;
+  std::vector<LandmarkResidual> landmarks;
+  double maxLandmarkResidual = 0.0;
+  size_t projectedByRay = 0, projectedByFallback = 0, extrapolated = 0;
+  double rayFraction = 0.0;  // projectedByRay / (interior control points)
+  double meanWrinkleDistance = 0.0, maxWrinkleDistance = 0.0;  // mm, wrinkle vertices to face
+  RelaxationSummary relaxation;
+  double seconds = 0.0;
+};
+
+struct TransferResult {
+  WrinkleMask mask;
+  TransferReport report;
+};
+
+Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMesh& face,
+                                      const Landmarks& landmarks,
+                                      const TransferOptions& options = {});
+
+}  // namespace mimic
