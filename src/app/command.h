@@ -30,5 +30,6 @@ void addInfoCommand(CLI::App& app, CommandList& commands);
 void addExportFaceCommand(CLI::App& app, CommandList& commands);
 void addBulgeCommand(CLI::App& app, CommandList& commands);
 void addFitCylinderCommand(CLI::App& app, CommandList& commands);
+void addSnapshotCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app
