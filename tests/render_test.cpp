@@ -14,6 +14,9 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <thread>
+
+#include <sys/wait.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -411,6 +414,58 @@ TEST(RendererErrorTest, BadSizesAndOptionsAreErrors) {
   EXPECT_THAT(r.error().message, HasSubstr("samples"));
 }
 
+// ---------------------------------------------------------------- contexts
+
+TEST(EglContextTest, SurfacelessAndDevicePlatformsRenderTheSameImage) {
+  const TriMesh sphere = makeSphere(kRadius, 16, 32);
+  RenderScene s;
+  s.mesh = &sphere;
+  s.camera = frontCamera();
+  std::vector<uint8_t> images[2];
+  const EglPlatform platforms[2] = {EglPlatform::Surfaceless, EglPlatform::Device};
+  for (int i = 0; i < 2; ++i) {
+    RenderOptions options;
+    options.platform = platforms[i];
+    Expected<std::unique_ptr<OffscreenRenderer>> r = OffscreenRenderer::create(64, 64, options);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ((*r)->context().platformName(), i == 0 ? "surfaceless" : "device");
+    Expected<RenderResult> image = (*r)->render(s);
+    ASSERT_TRUE(image.ok()) << image.error().message;
+    images[i] = image->rgba;
+  }
+  // Same driver behind both (llvmpipe here), so the same bytes.
+  EXPECT_EQ(images[0], images[1]);
+}
+
+TEST(EglContextTest, RenderersShareTheDisplayAndMoveBetweenThreads) {
+  const TriMesh sphere = makeSphere(kRadius, 16, 32);
+  RenderScene s;
+  s.mesh = &sphere;
+  s.camera = frontCamera();
+  std::unique_ptr<OffscreenRenderer> a = makeRenderer(), b = makeRenderer();
+  ASSERT_TRUE(a && b);
+  Expected<RenderResult> first = b->render(s);
+  ASSERT_TRUE(first.ok());
+  a.reset();  // terminating the shared display here would break b
+  Expected<RenderResult> second = b->render(s);
+  ASSERT_TRUE(second.ok()) << second.error().message;
+  EXPECT_EQ(first->rgba, second->rgba);
+
+  // b is current on this thread: another thread cannot use it until it is released.
+  Status elsewhere;
+  std::thread([&] { elsewhere = b->draw(s); }).join();
+  ASSERT_FALSE(elsewhere.ok());
+  EXPECT_THAT(elsewhere.error().message, HasSubstr("eglMakeCurrent"));
+  b->releaseContext();
+  Expected<RenderResult> moved = Error{"not run"};
+  std::thread([&] {
+    moved = b->render(s);
+    b->releaseContext();
+  }).join();
+  ASSERT_TRUE(moved.ok()) << moved.error().message;
+  EXPECT_EQ(moved->rgba, first->rgba);
+}
+
 // ---------------------------------------------------------------- rendering
 
 TEST_F(RenderTest, ContextIsCoreProfile) {
@@ -754,6 +809,122 @@ TEST(PngTest, BadInputsAreErrorsNamingThePath) {
   ASSERT_FALSE(img.ok());
   EXPECT_THAT(img.error().message, HasSubstr("c.png"));
   EXPECT_FALSE(readPng(dir.path() / "none.png").ok());
+}
+
+// ---------------------------------------------------------------- mimic snapshot
+
+struct CommandResult {
+  int exitCode = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult runMimic(const std::string& arguments, const fs::path& dir) {
+  const fs::path log = dir / "output.txt";
+  const std::string command =
+      std::string("'") + MIMIC_BINARY + "' " + arguments + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  CommandResult r;
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  Expected<std::string> text = readFile(log);
+  if (text) r.output = *text;
+  return r;
+}
+
+// OFF is the simplest format readMesh knows; writing it here keeps the test independent of
+// the mesh writers.
+void writeOff(const fs::path& path, const TriMesh& mesh) {
+  std::string text = "OFF\n" + std::to_string(mesh.vertexCount()) + " " +
+                     std::to_string(mesh.triangleCount()) + " 0\n";
+  for (const glm::vec3& p : mesh.positions)
+    text += std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+  for (const auto& t : mesh.triangles)
+    text += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) +
+            "\n";
+  ASSERT_TRUE(writeFileAtomically(path, text));
+}
+
+TEST(SnapshotCommandTest, RendersTheMeshWithWrinklesAndPoints) {
+  TempDir dir;
+  TriMesh sphere = makeSphere(kRadius, 32, 64);
+  sphere.normals.clear();
+  writeOff(dir.path() / "sphere.off", sphere);
+  // The format `mimic export-wrinkles` writes; a line across the front, a point below it.
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "face.json", R"({"units": "mm",
+      "wrinkles": {"a_first": [[-30, 10, 60], [30, 10, 60]], "b_second": [[-30, -5, 60], [30, -5, 60]]},
+      "points": {"chin": [0, -25, 43.3]}})"));
+  const CommandResult r =
+      runMimic("snapshot '" + (dir.path() / "sphere.off").string() + "' --out '" +
+                   (dir.path() / "shot.png").string() + "' --size 200x150 --lines '" +
+                   (dir.path() / "face.json").string() + "' --markers '" +
+                   (dir.path() / "face.json").string() + "' --line-width 5 --marker-radius 6",
+               dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  Expected<RgbaImage> image = readPng(dir.path() / "shot.png");
+  ASSERT_TRUE(image.ok()) << image.error().message;
+  ASSERT_EQ(image->width, 200);
+  ASSERT_EQ(image->height, 150);
+  // The command frames the mesh's box from the front; the same camera finds the overlays.
+  const Camera camera = frameBox(boundingBox(sphere.positions), 200.0f / 150.0f);
+  auto colourAt = [&](const glm::vec3& world) {
+    const std::optional<glm::vec3> p = projectToPixel(camera, 200, 150, world);
+    EXPECT_TRUE(p.has_value());
+    const size_t i = 4 * (size_t(p->y) * 200 + size_t(p->x));
+    return glm::ivec3(image->rgba[i], image->rgba[i + 1], image->rgba[i + 2]);
+  };
+  // Palette colours in the names' sorted order.
+  const glm::ivec3 first = glm::ivec3(glm::round(paletteColor(0) * 255.0f));
+  const glm::ivec3 second = glm::ivec3(glm::round(paletteColor(1) * 255.0f));
+  const glm::ivec3 a = colourAt({0.0f, 10.0f, 60.0f}), b = colourAt({0.0f, -5.0f, 60.0f});
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(a[c], first[c], 2);
+    EXPECT_NEAR(b[c], second[c], 2);
+  }
+  const glm::ivec3 chin = colourAt({0.0f, -25.0f, 43.3f});
+  EXPECT_GT(chin.x, 240);  // the marker's yellow
+  EXPECT_GT(chin.y, 200);
+  EXPECT_LT(chin.z, 60);
+}
+
+TEST(SnapshotCommandTest, BadInputsFailNamingTheFile) {
+  TempDir dir;
+  TriMesh sphere = makeSphere(kRadius, 8, 16);
+  writeOff(dir.path() / "sphere.off", sphere);
+  const std::string mesh = "'" + (dir.path() / "sphere.off").string() + "'";
+  const std::string out = " --out '" + (dir.path() / "shot.png").string() + "'";
+
+  CommandResult r =
+      runMimic("snapshot '" + (dir.path() / "none.obj").string() + "'" + out, dir.path());
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.output, HasSubstr("none.obj"));
+
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "lines.json",
+                                  R"({"wrinkles": {"w": [[0, 0, 0], [1, "x", 2]]}})"));
+  r = runMimic("snapshot " + mesh + out + " --lines '" + (dir.path() / "lines.json").string() + "'",
+               dir.path());
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.output, HasSubstr("lines.json"));
+  EXPECT_THAT(r.output, HasSubstr("/wrinkles/w/1"));
+
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "points.json", R"({"wrinkles": {}})"));
+  r = runMimic(
+      "snapshot " + mesh + out + " --markers '" + (dir.path() / "points.json").string() + "'",
+      dir.path());
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.output, HasSubstr("points.json: /points"));
+
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "broken.json", "{\"wrinkles\": "));
+  r = runMimic(
+      "snapshot " + mesh + out + " --lines '" + (dir.path() / "broken.json").string() + "'",
+      dir.path());
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.output, HasSubstr("broken.json"));
+
+  r = runMimic("snapshot " + mesh + out + " --size 100by100", dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_THAT(r.output, HasSubstr("--size"));
+  r = runMimic("snapshot " + mesh + out + " --pitch 120", dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_FALSE(fs::exists(dir.path() / "shot.png"));  // nothing written on failure
 }
 
 }  // namespace

@@ -5,8 +5,7 @@
 
 #include <cstdio>
 #include <cstring>
-#include <map>
-#include <mutex>
+#include <vector>
 
 #include "gl_objects.h"
 
@@ -28,25 +27,14 @@ bool hasExtension(const char* list, const char* name) {
   return false;
 }
 
-// eglInitialize/eglTerminate count per display: terminating a display that another context
-// still uses would destroy that context, so the last user terminates it.
-std::mutex gDisplayMutex;
-std::map<EGLDisplay, int> gDisplayUsers;
-
+// Displays are initialised once and never terminated: eglTerminate would destroy the contexts
+// of every other renderer on the same display (EGL hands out one display per platform), and
+// Mesa unloads its driver on terminate, leaking a few allocations each time (LeakSanitizer
+// reports them). Re-initialising an initialised display is a no-op, so no count is needed.
 Status initializeDisplay(EGLDisplay display) {
-  std::lock_guard<std::mutex> lock(gDisplayMutex);
   EGLint major = 0, minor = 0;
   if (!eglInitialize(display, &major, &minor)) return Error{eglErrorText("eglInitialize")};
-  ++gDisplayUsers[display];
   return {};
-}
-
-void releaseDisplay(EGLDisplay display) {
-  std::lock_guard<std::mutex> lock(gDisplayMutex);
-  if (--gDisplayUsers[display] == 0) {
-    gDisplayUsers.erase(display);
-    eglTerminate(display);
-  }
 }
 
 EGLDisplay surfacelessDisplay(const char* clientExtensions, std::string* why) {
@@ -131,7 +119,7 @@ Expected<std::unique_ptr<EglContext>> EglContext::create(const EglContextOptions
   std::unique_ptr<EglContext> self(new EglContext());
   Expected<EGLDisplay> display = openDisplay(options.platform, &self->platformName_);
   if (!display) return display.error();
-  self->display_ = *display;  // from here on the destructor releases it
+  self->display_ = *display;
 
   const char* extensions = eglQueryString(*display, EGL_EXTENSIONS);
   if (!hasExtension(extensions, "EGL_KHR_surfaceless_context"))
@@ -141,16 +129,14 @@ Expected<std::unique_ptr<EglContext>> EglContext::create(const EglContextOptions
     return Error{"EGL: the " + self->platformName_ + " display lacks EGL_KHR_no_config_context"};
   if (!eglBindAPI(EGL_OPENGL_API)) return Error{eglErrorText("eglBindAPI(EGL_OPENGL_API)")};
 
-  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
-                               options.glMajor,
-                               EGL_CONTEXT_MINOR_VERSION,
-                               options.glMinor,
-                               EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                               EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                               EGL_CONTEXT_OPENGL_DEBUG,
-                               options.debug ? EGL_TRUE : EGL_FALSE,
-                               EGL_NONE};
-  self->context_ = eglCreateContext(*display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
+  // EGL_CONTEXT_OPENGL_DEBUG is EGL 1.5; older drivers reject it, so only ask when wanted.
+  std::vector<EGLint> attributes = {
+      EGL_CONTEXT_MAJOR_VERSION,       options.glMajor,
+      EGL_CONTEXT_MINOR_VERSION,       options.glMinor,
+      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT};
+  if (options.debug) attributes.insert(attributes.end(), {EGL_CONTEXT_OPENGL_DEBUG, EGL_TRUE});
+  attributes.push_back(EGL_NONE);
+  self->context_ = eglCreateContext(*display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes.data());
   if (self->context_ == EGL_NO_CONTEXT) {
     self->context_ = nullptr;
     return Error{eglErrorText("eglCreateContext (OpenGL " + std::to_string(options.glMajor) + "." +
@@ -169,7 +155,6 @@ EglContext::~EglContext() {
       eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
   }
-  if (display_) releaseDisplay(display_);
 }
 
 Status EglContext::makeCurrent() {

@@ -110,6 +110,8 @@ Status OffscreenRenderer::draw(const RenderScene& scene, const RenderOutputs& ou
   return {};
 }
 
+void OffscreenRenderer::releaseContext() { context_->releaseCurrent(); }
+
 void OffscreenRenderer::finish() {
   if (context_->makeCurrent()) glFinish();
 }

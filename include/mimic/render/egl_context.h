@@ -9,7 +9,8 @@
 // display, no surfaceless support, no context) is an Error saying which step failed and the
 // EGL error code, never an abort. A context is current on at most one thread: makeCurrent()
 // binds it to the calling thread (an Error if another thread holds it). Several contexts may
-// live in one process; the EGL display is shared and terminated with the last of them.
+// live in one process; they share the EGL display, which stays initialised until the process
+// exits (terminating it would destroy the other contexts on it).
 
 #include <memory>
 #include <string>

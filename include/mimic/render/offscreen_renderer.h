@@ -5,7 +5,9 @@
 // Contract: create() makes an EGL context, compiles the shaders (SceneRenderer) and allocates
 // the output buffers; any failure is an Error (no EGL display, no context, a shader compile
 // or link error with the driver's log, an incomplete framebuffer). One renderer is used by one
-// thread at a time; each call makes its context current on the calling thread. Reusing one
+// thread at a time; each call makes its context current on the calling thread, and stays so:
+// to move a renderer to another thread, call releaseContext() on the old one first (else the
+// new thread's calls fail: a context is current on one thread at most). Reusing one
 // renderer for many frames keeps every GPU buffer: a new frame of an animated mesh uploads only
 // its vertex data (SceneRenderer).
 //
@@ -80,6 +82,9 @@ class OffscreenRenderer {
   Status draw(const RenderScene& scene, const RenderOutputs& outputs = {});
   void finish();
   Status readBack(const RenderOutputs& outputs, RenderResult* result);
+
+  // Unbinds the context from the calling thread, so that another thread may use the renderer.
+  void releaseContext();
 
   // New output size; the next draw reallocates the buffers.
   Status resize(int width, int height);
