@@ -56,18 +56,23 @@ Status checkInputs(const SpringMesh& mesh, const std::vector<FixedNode>& fixed,
   return Status::success();
 }
 
-// Spring forces (eq. 8 without the damping term) into `forces`.
+// Spring forces (eq. 8 without the damping term) into `forces`. Written on scalars: this is
+// the inner loop of the relaxation, and unoptimised builds do not inline glm's operators.
 void springForces(const SpringMesh& mesh, const std::vector<glm::dvec2>& p, double k0,
                   std::vector<glm::dvec2>& forces) {
   std::fill(forces.begin(), forces.end(), glm::dvec2(0.0));
-  for (size_t s = 0; s < mesh.springs.size(); ++s) {
-    const auto [a, b] = mesh.springs[s];
-    const glm::dvec2 d = p[b] - p[a];
-    const double len = glm::length(d);
+  const bool uniform = mesh.stiffness.empty();
+  const size_t count = mesh.springs.size();
+  for (size_t s = 0; s < count; ++s) {
+    const uint32_t a = mesh.springs[s][0], b = mesh.springs[s][1];
+    const double dx = p[b].x - p[a].x, dy = p[b].y - p[a].y;
+    const double len = std::sqrt(dx * dx + dy * dy);
     if (len < 1e-12) continue;  // coincident ends: no direction to push along
-    const glm::dvec2 f = springK(mesh, s, k0) * (len - mesh.restLengths[s]) / len * d;
-    forces[a] += f;
-    forces[b] -= f;
+    const double c = (uniform ? k0 : mesh.stiffness[s]) * (len - mesh.restLengths[s]) / len;
+    forces[a].x += c * dx;
+    forces[a].y += c * dy;
+    forces[b].x -= c * dx;
+    forces[b].y -= c * dy;
   }
 }
 
@@ -209,8 +214,9 @@ Expected<RelaxationSummary> relaxSprings(const SpringMesh& mesh,
     double maxStep = 0.0, maxForce = 0.0;
     for (size_t i = 0; i < n; ++i) {
       if (isFixed[i]) continue;
-      maxStep = std::max(maxStep, glm::length(state.velocities[i]) * dt);
-      maxForce = std::max(maxForce, glm::length(forces[i]));
+      const glm::dvec2 v = state.velocities[i], f = forces[i];
+      maxStep = std::max(maxStep, std::sqrt(v.x * v.x + v.y * v.y) * dt);
+      maxForce = std::max(maxForce, std::sqrt(f.x * f.x + f.y * f.y));
     }
     summary.maxSpeedStep = maxStep;
     summary.maxForce = maxForce;
@@ -221,10 +227,14 @@ Expected<RelaxationSummary> relaxSprings(const SpringMesh& mesh,
   int it = 0;
   bool done = measure();
   while (!done && it < options.maxIterations) {
+    const double a = dt / m;
     for (size_t i = 0; i < n; ++i) {
       if (isFixed[i]) continue;
-      state.velocities[i] += dt * (forces[i] - h * state.velocities[i]) / m;
-      state.positions[i] += dt * state.velocities[i];
+      glm::dvec2& v = state.velocities[i];
+      v.x += a * (forces[i].x - h * v.x);
+      v.y += a * (forces[i].y - h * v.y);
+      state.positions[i].x += dt * v.x;
+      state.positions[i].y += dt * v.y;
     }
     ++it;
     springForces(mesh, state.positions, options.stiffness, forces);
