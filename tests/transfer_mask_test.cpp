@@ -60,12 +60,12 @@ void checkTransfer(const Transform& t, int samplesPerPatch) {
   Expected<TransferResult> r = transferMask(referenceMask(), face, lm);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const TransferReport& rep = r->report;
-  std::cout << "samplesPerPatch " << samplesPerPatch << ": max landmark residual "
-            << rep.maxLandmarkResidual << " mm, wrinkle distance mean " << rep.meanWrinkleDistance
-            << " max " << rep.maxWrinkleDistance << " mm, ray fraction " << rep.rayFraction
-            << ", iterations " << rep.relaxation.iterations << ", energy "
-            << rep.relaxation.initialEnergy << " -> " << rep.relaxation.finalEnergy << ", "
-            << rep.seconds << " s\n";
+  std::cout << "samplesPerPatch " << samplesPerPatch << " (" << face.vertexCount()
+            << " vertices): max landmark residual " << rep.maxLandmarkResidual
+            << " mm, wrinkle distance mean " << rep.meanWrinkleDistance << " max "
+            << rep.maxWrinkleDistance << " mm, ray fraction " << rep.rayFraction << ", iterations "
+            << rep.relaxation.iterations << ", energy " << rep.relaxation.initialEnergy << " -> "
+            << rep.relaxation.finalEnergy << ", " << rep.seconds << " s\n";
   EXPECT_TRUE(rep.relaxation.converged) << rep.relaxation.reason;
   EXPECT_LE(rep.relaxation.finalEnergy, rep.relaxation.initialEnergy);
   EXPECT_EQ(rep.landmarks.size(), lm.size());
