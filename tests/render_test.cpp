@@ -693,10 +693,12 @@ TEST_F(RenderTest, UpdatedVerticesRenderAsAFreshRendererWould) {
   RenderScene s = sphereScene();
   s.mesh = &moving;
   const RenderResult before = render(s);
+  const size_t topologyUploads = renderer_->topologyUploads();
   for (glm::vec3& p : moving.positions) p = glm::vec3(1.2f * p.x, 0.8f * p.y, p.z + 5.0f);
   moving.normals.clear();  // computed by the renderer
   const RenderResult after = render(s);
   EXPECT_NE(before.rgba, after.rgba);
+  EXPECT_EQ(renderer_->topologyUploads(), topologyUploads);  // only vertex data went up
   std::unique_ptr<OffscreenRenderer> fresh = makeRenderer();
   ASSERT_NE(fresh, nullptr);
   Expected<RenderResult> reference = fresh->render(s, RenderOutputs::all());
@@ -707,6 +709,7 @@ TEST_F(RenderTest, UpdatedVerticesRenderAsAFreshRendererWould) {
   const TriMesh plane = makePlane(80.0f, 10);
   s.mesh = &plane;
   const RenderResult planeImage = render(s);
+  EXPECT_EQ(renderer_->topologyUploads(), topologyUploads + 1);
   EXPECT_NEAR(planeImage.depth[planeImage.pixel(kSize / 2, kSize / 2)], kEyeDistance, 0.01f);
   s.mesh = &moving;
   EXPECT_EQ(render(s).rgba, after.rgba);

@@ -110,7 +110,9 @@ Status OffscreenRenderer::draw(const RenderScene& scene, const RenderOutputs& ou
   return {};
 }
 
-void OffscreenRenderer::releaseContext() { context_->releaseCurrent(); }
+void OffscreenRenderer::releaseContext() {
+  context_->releaseCurrent();
+}
 
 void OffscreenRenderer::finish() {
   if (context_->makeCurrent()) glFinish();

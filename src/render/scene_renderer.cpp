@@ -465,6 +465,10 @@ Status SceneRenderer::readGeometry(std::vector<float>* depth,
 int SceneRenderer::samples() const {
   return impl_->samples;
 }
+size_t SceneRenderer::topologyUploads() const {
+  return impl_->mesh.indexUploads();
+}
+
 const std::string& SceneRenderer::shaderOrigin() const {
   return impl_->shaderOrigin;
 }

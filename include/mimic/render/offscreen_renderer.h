@@ -94,6 +94,7 @@ class OffscreenRenderer {
   int samples() const { return scene_->samples(); }
   const EglContext& context() const { return *context_; }
   const std::string& shaderOrigin() const { return scene_->shaderOrigin(); }
+  size_t topologyUploads() const { return scene_->topologyUploads(); }  // see SceneRenderer
 
  private:
   OffscreenRenderer() = default;

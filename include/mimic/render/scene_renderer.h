@@ -71,6 +71,9 @@ class SceneRenderer {
 
   int samples() const;                      // the multisample count in use
   const std::string& shaderOrigin() const;  // ShaderLibrary::origin() of the shaders used
+  // How many times the index buffer was (re)built: once per change of the triangle list, so an
+  // animation of one mesh keeps it at 1.
+  size_t topologyUploads() const;
 
  private:
   struct Impl;
