@@ -2,6 +2,8 @@
 // triangles): the draw (GPU work, waited for with glFinish) and the read-back to memory
 // measured apart, plus a whole animation frame (vertex update + draw + read-back).
 // On a CPU-only machine this is Mesa's llvmpipe; LP_NUM_THREADS sets its thread count.
+// Time is wall-clock; CPU is the whole process's (llvmpipe's rasteriser threads included), which
+// stays meaningful on a loaded machine.
 //
 //   build-*/tools/bench/render_bench --benchmark_min_time=2
 
@@ -101,7 +103,8 @@ BENCHMARK(BM_Draw)
     ->Args({1, 0})
     ->Args({4, 1})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 void BM_ReadBack(benchmark::State& state) {
   Fixture& f = fixture(4);
@@ -118,7 +121,12 @@ void BM_ReadBack(benchmark::State& state) {
                                   4 * result.depth.size() + 12 * result.normals.size()));
 }
 // Arg: 0 = 8-bit colour only, 1 = colour, linear colour, depth and normals.
-BENCHMARK(BM_ReadBack)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadBack)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 void BM_AnimationFrame(benchmark::State& state) {
   Fixture& f = fixture(4);
@@ -134,6 +142,6 @@ void BM_AnimationFrame(benchmark::State& state) {
   }
   labelTriangles(state, f);
 }
-BENCHMARK(BM_AnimationFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimationFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace
