@@ -47,11 +47,14 @@ namespace mimic {
 struct TransferOptions {
   CylinderFitOptions cylinder;
   // Looser than RelaxationOptions' defaults: 1e-4 of a ~10 mm cell is a micrometre, far below
-  // what the projection onto the face resolves.
+  // what the projection onto the face resolves. Light damping: the mask's grid is pinned at a
+  // few scattered nodes, so its slow modes dominate; 0.01 took 1803 steps on the test face
+  // where 0.05 took 6353 (docs/transfer.md).
   RelaxationOptions relaxation = [] {
     RelaxationOptions o;
     o.speedTolerance = 1e-5;
     o.forceTolerance = 1e-4;
+    o.dampingRatio = 0.01;
     return o;
   }();
   TessellationOptions tessellation;   // for the reference mesh and the report's wrinkle vertices
