@@ -1,0 +1,104 @@
+#pragma once
+// The sprung skin of paper eq. 9, integrated explicitly:
+//   m_i a_i = sum_j k_ij (|P_i P_j| - |P0_i P0_j|) P_i P_j / |P_i P_j| - h v_i + F_ext + k_r (P0_i
+//   - P_i)
+//
+// Contract. buildSpringModel() turns a triangle mesh into a spring network: one spring per
+// edge, plus one bending spring across every interior edge (joining the two opposite
+// vertices) so that the skin resists folding without a bending energy. Stiffness may vary per
+// vertex (the spring takes the mean of its ends), so thin eyelids and a stiff nose coexist.
+// Units: millimetres, grams, seconds; forces in g mm / s^2 (micronewtons).
+//
+// SpringSolver owns the state (positions, velocities: structure of arrays, in an internal
+// cache-friendly vertex order chosen at construction) and advances it with symplectic Euler.
+// advance(frameTime) splits the frame into substeps no longer than the stable step computed
+// from the stiffest node (Gershgorin bound on M^-1 K); damping is applied as the exact decay
+// exp(-h dt / m), which is stable for any h. So no option value that passes validate() can
+// make the state explode or become NaN. With zero external force a mesh at rest stays exactly
+// at rest. Positions in and out are in the mesh's own vertex order.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "mimic/geometry/mesh.h"
+#include "mimic/util/expected.h"
+
+namespace mimic {
+
+struct SpringModelOptions {
+  float edgeStiffness = 200.0f;       // k of the edge springs, g/s^2
+  float bendStiffness = 40.0f;        // k of the bending springs
+  float vertexMass = 0.05f;           // grams per vertex
+  std::vector<float> stiffnessScale;  // optional, per vertex (multiplies k), size = vertices
+  Status validate(size_t vertexCount) const;
+};
+
+// Plain data: the network in the solver's vertex order.
+struct SpringModel {
+  std::vector<uint32_t> order;             // order[internal] = mesh vertex
+  std::vector<uint32_t> inverse;           // inverse[mesh vertex] = internal
+  std::vector<uint32_t> springA, springB;  // internal vertex indices, springA < springB
+  std::vector<float> restLength, stiffness;
+  std::vector<float> restX, restY, restZ;  // P0, internal order
+  std::vector<float> mass;
+  size_t vertexCount() const { return mass.size(); }
+  size_t springCount() const { return springA.size(); }
+};
+
+Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& options = {});
+
+struct SpringSolverOptions {
+  float damping = 2.0f;         // h, g/s
+  float restStiffness = 20.0f;  // k of the rest feedback force F_r = k (P0 - P), g/s^2
+  float safety = 0.5f;          // fraction of the stable step actually used, (0, 1]
+  int maxSubsteps = 10000;      // a frame never takes more (it then reports it could not)
+  Status validate() const;
+};
+
+struct StepSummary {
+  int substeps = 0;
+  float substep = 0.0f;      // seconds
+  bool clamped = false;      // maxSubsteps was hit: the frame advanced less than asked
+  double kineticEnergy = 0;  // after the frame
+};
+
+class SpringSolver {
+ public:
+  // Precondition: options.validate() is ok (checked by create()).
+  SpringSolver(SpringModel model, const SpringSolverOptions& options);
+  static Expected<SpringSolver> create(SpringModel model, const SpringSolverOptions& options);
+
+  // The largest stable substep for this model and these options, in seconds.
+  float stableTimeStep() const { return stableDt_; }
+
+  // External forces per vertex in mesh order (empty = none); they stay until changed.
+  Status setExternalForces(const std::vector<glm::vec3>& forces);
+  // One symplectic-Euler step of exactly dt seconds (dt <= stableTimeStep() for stability).
+  void step(float dt);
+  // Advances one animation frame of `frameTime` seconds in stable substeps.
+  StepSummary advance(float frameTime);
+
+  void resetToRest();
+  std::vector<glm::vec3> positions() const;  // mesh order
+  Status setPositions(const std::vector<glm::vec3>& positions);
+  double kineticEnergy() const;
+  double springEnergy() const;
+  const SpringModel& model() const { return model_; }
+
+ private:
+  void computeStableStep();
+
+  SpringModel model_;
+  SpringSolverOptions options_;
+  // Per-attribute arrays (positions, velocities, forces), each xyz-interleaved: the spring
+  // loop reads both ends of a spring, and one cache line per end beats three.
+  std::vector<float> pos_, vel_, force_, external_, rest_, invMass_;
+  std::vector<float> decay_, dtInvMass_;  // per vertex, for the substep decayDt_
+  float decayDt_ = -1.0f;
+  float stableDt_ = 0.0f;
+};
+
+}  // namespace mimic

@@ -1,0 +1,368 @@
+#include "mimic/sim/spring_solver.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numeric>
+
+namespace mimic {
+
+namespace {
+
+bool finitePositive(float x) {
+  return std::isfinite(x) && x > 0.0f;
+}
+
+// One function for the spring length, so rest lengths and step lengths round identically and
+// a mesh at rest feels exactly zero force.
+inline float length3(float dx, float dy, float dz) {
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+// Undirected edges bucketed by their smaller vertex (a counting sort: O(N) for meshes of
+// bounded degree), each with the vertices opposite it in its (at most two) triangles.
+struct EdgeTable {
+  std::vector<uint32_t> start;  // CSR offsets by smaller vertex
+  std::vector<uint32_t> other;  // larger vertex
+  std::vector<uint32_t> opp0, opp1;
+  std::vector<uint8_t> uses;
+};
+
+constexpr uint32_t kNone = 0xffffffffu;
+
+EdgeTable buildEdges(size_t nv, const std::vector<std::array<uint32_t, 3>>& tris) {
+  EdgeTable t;
+  t.start.assign(nv + 1, 0);
+  for (const auto& f : tris)
+    for (int k = 0; k < 3; ++k) ++t.start[std::min(f[k], f[(k + 1) % 3]) + 1];
+  for (size_t i = 0; i < nv; ++i) t.start[i + 1] += t.start[i];
+  const size_t slots = t.start[nv];
+  t.other.assign(slots, kNone);
+  t.opp0.assign(slots, kNone);
+  t.opp1.assign(slots, kNone);
+  t.uses.assign(slots, 0);
+  for (const auto& f : tris) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = std::min(f[k], f[(k + 1) % 3]), b = std::max(f[k], f[(k + 1) % 3]);
+      const uint32_t opposite = f[(k + 2) % 3];
+      // Find b in a's bucket (buckets are as short as a vertex's degree) or take a free slot.
+      for (uint32_t s = t.start[a]; s < t.start[a + 1]; ++s) {
+        if (t.other[s] == b || t.other[s] == kNone) {
+          t.other[s] = b;
+          (t.uses[s] == 0 ? t.opp0[s] : t.opp1[s]) = opposite;
+          t.uses[s] = uint8_t(std::min(255, t.uses[s] + 1));
+          break;
+        }
+      }
+    }
+  }
+  return t;
+}
+
+// Breadth-first order from vertex 0 (and each further component): neighbouring vertices get
+// nearby indices whatever order the file had, which keeps the spring loop in cache.
+std::vector<uint32_t> breadthFirstOrder(size_t nv, const EdgeTable& e) {
+  std::vector<uint32_t> degree(nv + 1, 0);
+  for (size_t a = 0; a < nv; ++a)
+    for (uint32_t s = e.start[a]; s < e.start[a + 1]; ++s)
+      if (e.other[s] != kNone) {
+        ++degree[a + 1];
+        ++degree[e.other[s] + 1];
+      }
+  for (size_t i = 0; i < nv; ++i) degree[i + 1] += degree[i];
+  std::vector<uint32_t> adj(degree[nv]), fill(degree.begin(), degree.end() - 1);
+  for (size_t a = 0; a < nv; ++a)
+    for (uint32_t s = e.start[a]; s < e.start[a + 1]; ++s)
+      if (uint32_t b = e.other[s]; b != kNone) {
+        adj[fill[a]++] = b;
+        adj[fill[b]++] = uint32_t(a);
+      }
+  std::vector<uint32_t> order;
+  order.reserve(nv);
+  std::vector<uint8_t> seen(nv, 0);
+  for (size_t root = 0; root < nv; ++root) {
+    if (seen[root]) continue;
+    seen[root] = 1;
+    size_t head = order.size();
+    order.push_back(uint32_t(root));
+    while (head < order.size()) {
+      const uint32_t v = order[head++];
+      for (uint32_t k = degree[v]; k < degree[v + 1]; ++k)
+        if (!seen[adj[k]]) {
+          seen[adj[k]] = 1;
+          order.push_back(adj[k]);
+        }
+    }
+  }
+  return order;
+}
+
+}  // namespace
+
+Status SpringModelOptions::validate(size_t vertexCount) const {
+  if (!std::isfinite(edgeStiffness) || edgeStiffness < 0 || edgeStiffness > 1e9f)
+    return Error{"edge stiffness must be in [0, 1e9]"};
+  if (!std::isfinite(bendStiffness) || bendStiffness < 0 || bendStiffness > 1e9f)
+    return Error{"bending stiffness must be in [0, 1e9]"};
+  if (!finitePositive(vertexMass) || vertexMass < 1e-6f || vertexMass > 1e6f)
+    return Error{"vertex mass must be in [1e-6, 1e6] g"};
+  if (!stiffnessScale.empty() && stiffnessScale.size() != vertexCount)
+    return Error{"stiffness scale has " + std::to_string(stiffnessScale.size()) + " values for " +
+                 std::to_string(vertexCount) + " vertices"};
+  for (float s : stiffnessScale)
+    if (!std::isfinite(s) || s < 0 || s > 1e3f)
+      return Error{"stiffness scales must be in [0, 1000]"};
+  return {};
+}
+
+Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& o) {
+  MeshCheckOptions check;
+  check.requireManifold = false;
+  if (Status st = checkMesh(mesh, check); !st) return st.error();
+  if (Status st = o.validate(mesh.vertexCount()); !st) return st.error();
+  const size_t nv = mesh.vertexCount();
+  const EdgeTable edges = buildEdges(nv, mesh.triangles);
+
+  SpringModel m;
+  m.order = breadthFirstOrder(nv, edges);
+  m.inverse.resize(nv);
+  for (size_t i = 0; i < nv; ++i) m.inverse[m.order[i]] = uint32_t(i);
+  m.restX.resize(nv);
+  m.restY.resize(nv);
+  m.restZ.resize(nv);
+  for (size_t i = 0; i < nv; ++i) {
+    const glm::vec3& p = mesh.positions[m.order[i]];
+    m.restX[i] = p.x;
+    m.restY[i] = p.y;
+    m.restZ[i] = p.z;
+  }
+  m.mass.assign(nv, o.vertexMass);
+
+  const auto scale = [&](uint32_t meshVertex) {
+    return o.stiffnessScale.empty() ? 1.0f : o.stiffnessScale[meshVertex];
+  };
+  struct Raw {
+    uint32_t a, b;
+    float k;
+  };
+  std::vector<Raw> raw;
+  raw.reserve(edges.other.size() * 2);
+  const auto add = [&](uint32_t u, uint32_t v, float k) {
+    const float kk = k * 0.5f * (scale(u) + scale(v));
+    uint32_t a = m.inverse[u], b = m.inverse[v];
+    if (a > b) std::swap(a, b);
+    raw.push_back({a, b, kk});
+  };
+  for (size_t a = 0; a < nv; ++a) {
+    for (uint32_t s = edges.start[a]; s < edges.start[a + 1]; ++s) {
+      if (edges.other[s] == kNone) continue;
+      add(uint32_t(a), edges.other[s], o.edgeStiffness);
+      if (edges.uses[s] == 2 && edges.opp0[s] != edges.opp1[s])
+        add(edges.opp0[s], edges.opp1[s], o.bendStiffness);
+    }
+  }
+  // Counting sort by the first endpoint so the spring loop walks memory forward.
+  std::vector<uint32_t> count(nv + 1, 0);
+  for (const Raw& r : raw) ++count[r.a + 1];
+  for (size_t i = 0; i < nv; ++i) count[i + 1] += count[i];
+  const size_t ns = raw.size();
+  m.springA.resize(ns);
+  m.springB.resize(ns);
+  m.stiffness.resize(ns);
+  m.restLength.resize(ns);
+  for (const Raw& r : raw) {
+    const uint32_t s = count[r.a]++;
+    m.springA[s] = r.a;
+    m.springB[s] = r.b;
+    m.stiffness[s] = r.k;
+    m.restLength[s] = length3(m.restX[r.b] - m.restX[r.a], m.restY[r.b] - m.restY[r.a],
+                              m.restZ[r.b] - m.restZ[r.a]);
+  }
+  return m;
+}
+
+Status SpringSolverOptions::validate() const {
+  if (!std::isfinite(damping) || damping < 0 || damping > 1e9f)
+    return Error{"damping must be in [0, 1e9]"};
+  if (!std::isfinite(restStiffness) || restStiffness < 0 || restStiffness > 1e9f)
+    return Error{"rest stiffness must be in [0, 1e9]"};
+  if (!std::isfinite(safety) || safety <= 0 || safety > 1) return Error{"safety must be in (0, 1]"};
+  if (maxSubsteps < 1 || maxSubsteps > 10000000) return Error{"max substeps must be in [1, 1e7]"};
+  return {};
+}
+
+SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options)
+    : model_(std::move(model)), options_(options) {
+  assert(options_.validate().ok());
+  const size_t n = model_.vertexCount();
+  rest_.resize(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    rest_[3 * i] = model_.restX[i];
+    rest_[3 * i + 1] = model_.restY[i];
+    rest_[3 * i + 2] = model_.restZ[i];
+  }
+  pos_ = rest_;
+  for (auto* v : {&vel_, &force_, &external_}) v->assign(3 * n, 0.0f);
+  invMass_.resize(n);
+  for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
+  computeStableStep();
+}
+
+Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolverOptions& options) {
+  if (Status st = options.validate(); !st) return st.error();
+  return SpringSolver(std::move(model), options);
+}
+
+void SpringSolver::computeStableStep() {
+  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
+  std::vector<double> ksum(model_.vertexCount(), 0.0);
+  for (size_t s = 0; s < model_.springCount(); ++s) {
+    ksum[model_.springA[s]] += model_.stiffness[s];
+    ksum[model_.springB[s]] += model_.stiffness[s];
+  }
+  double lambda = 0.0;
+  for (size_t i = 0; i < ksum.size(); ++i)
+    lambda = std::max(lambda, (2.0 * ksum[i] + options_.restStiffness) / model_.mass[i]);
+  stableDt_ = lambda > 0.0 ? float(options_.safety * 2.0 / std::sqrt(lambda)) : 1.0f;
+}
+
+Status SpringSolver::setExternalForces(const std::vector<glm::vec3>& forces) {
+  const size_t n = model_.vertexCount();
+  if (forces.empty()) {
+    std::fill(external_.begin(), external_.end(), 0.0f);
+    return {};
+  }
+  if (forces.size() != n)
+    return Error{"external forces have " + std::to_string(forces.size()) + " entries for " +
+                 std::to_string(n) + " vertices"};
+  for (size_t i = 0; i < n; ++i) {
+    const glm::vec3& f = forces[model_.order[i]];
+    if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z))
+      return Error{"external force on vertex " + std::to_string(model_.order[i]) +
+                   " is not finite"};
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const glm::vec3& f = forces[model_.order[i]];
+    external_[3 * i] = f.x;
+    external_[3 * i + 1] = f.y;
+    external_[3 * i + 2] = f.z;
+  }
+  return {};
+}
+
+void SpringSolver::step(float dt) {
+  const size_t n = model_.vertexCount(), ns = model_.springCount();
+  const float kr = options_.restStiffness;
+  float* __restrict f = force_.data();
+  float* __restrict x = pos_.data();
+  const float* __restrict ext = external_.data();
+  const float* __restrict rest = rest_.data();
+  for (size_t i = 0; i < 3 * n; ++i) f[i] = ext[i] + kr * (rest[i] - x[i]);
+  const uint32_t* __restrict sa = model_.springA.data();
+  const uint32_t* __restrict sb = model_.springB.data();
+  const float* __restrict k = model_.stiffness.data();
+  const float* __restrict len0 = model_.restLength.data();
+  for (size_t s = 0; s < ns; ++s) {
+    float* __restrict fa = f + 3 * sa[s];
+    float* __restrict fb = f + 3 * sb[s];
+    const float* pa = x + 3 * sa[s];
+    const float* pb = x + 3 * sb[s];
+    const float dx = pb[0] - pa[0], dy = pb[1] - pa[1], dz = pb[2] - pa[2];
+    const float len = length3(dx, dy, dz);
+    // A spring squashed to a point pushes in no direction (and must not divide by zero).
+    const float c = len > 0.0f ? k[s] * (len - len0[s]) / len : 0.0f;
+    fa[0] += c * dx;
+    fa[1] += c * dy;
+    fa[2] += c * dz;
+    fb[0] -= c * dx;
+    fb[1] -= c * dy;
+    fb[2] -= c * dz;
+  }
+  // exp() per vertex per substep would cost as much as the springs: cache it per dt.
+  if (dt != decayDt_) {
+    decay_.resize(n);
+    dtInvMass_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      decay_[i] = std::exp(-options_.damping * dt * invMass_[i]);
+      dtInvMass_[i] = dt * invMass_[i];
+    }
+    decayDt_ = dt;
+  }
+  float* __restrict v = vel_.data();
+  const float* __restrict decay = decay_.data();
+  const float* __restrict dtm = dtInvMass_.data();
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const size_t j = 3 * i + size_t(c);
+      v[j] = (v[j] + dtm[i] * f[j]) * decay[i];
+      x[j] += dt * v[j];
+    }
+  }
+}
+
+StepSummary SpringSolver::advance(float frameTime) {
+  StepSummary summary;
+  if (!(frameTime > 0.0f) || !std::isfinite(frameTime)) return summary;
+  const double wanted = std::ceil(double(frameTime) / double(stableDt_));
+  int steps = int(std::min<double>(wanted, options_.maxSubsteps));
+  summary.clamped = wanted > options_.maxSubsteps;
+  summary.substep = summary.clamped ? stableDt_ : frameTime / float(steps);
+  for (int s = 0; s < steps; ++s) step(summary.substep);
+  summary.substeps = steps;
+  summary.kineticEnergy = kineticEnergy();
+  return summary;
+}
+
+void SpringSolver::resetToRest() {
+  pos_ = rest_;
+  std::fill(vel_.begin(), vel_.end(), 0.0f);
+}
+
+std::vector<glm::vec3> SpringSolver::positions() const {
+  std::vector<glm::vec3> out(model_.vertexCount());
+  for (size_t i = 0; i < out.size(); ++i)
+    out[model_.order[i]] = {pos_[3 * i], pos_[3 * i + 1], pos_[3 * i + 2]};
+  return out;
+}
+
+Status SpringSolver::setPositions(const std::vector<glm::vec3>& p) {
+  if (p.size() != model_.vertexCount())
+    return Error{"got " + std::to_string(p.size()) + " positions for " +
+                 std::to_string(model_.vertexCount()) + " vertices"};
+  for (size_t i = 0; i < p.size(); ++i) {
+    const glm::vec3& q = p[model_.order[i]];
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+      return Error{"position of vertex " + std::to_string(model_.order[i]) + " is not finite"};
+  }
+  for (size_t i = 0; i < p.size(); ++i) {
+    const glm::vec3& q = p[model_.order[i]];
+    pos_[3 * i] = q.x;
+    pos_[3 * i + 1] = q.y;
+    pos_[3 * i + 2] = q.z;
+  }
+  return {};
+}
+
+double SpringSolver::kineticEnergy() const {
+  double e = 0.0;
+  for (size_t i = 0; i < vel_.size(); ++i)
+    e += 0.5 * model_.mass[i / 3] * double(vel_[i]) * vel_[i];
+  return e;
+}
+
+double SpringSolver::springEnergy() const {
+  double e = 0.0;
+  for (size_t s = 0; s < model_.springCount(); ++s) {
+    const float* a = &pos_[3 * model_.springA[s]];
+    const float* b = &pos_[3 * model_.springB[s]];
+    const double d = length3(b[0] - a[0], b[1] - a[1], b[2] - a[2]) - model_.restLength[s];
+    e += 0.5 * model_.stiffness[s] * d * d;
+  }
+  for (size_t i = 0; i < pos_.size(); ++i) {
+    const double d = pos_[i] - rest_[i];
+    e += 0.5 * options_.restStiffness * d * d;
+  }
+  return e;
+}
+
+}  // namespace mimic

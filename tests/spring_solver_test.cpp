@@ -1,0 +1,233 @@
+#include "mimic/sim/spring_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+namespace mimic {
+namespace {
+
+// A wavy c x r grid, x mirror-symmetric about 0, triangulated with mirrored diagonals.
+TriMesh grid(int c, int r, float spacing = 2.0f) {
+  TriMesh m;
+  for (int j = 0; j < r; ++j)
+    for (int i = 0; i < c; ++i) {
+      const float x = (i - 0.5f * (c - 1)) * spacing, y = j * spacing;
+      m.positions.push_back({x, y, 3.0f * std::cos(0.05f * x) + 0.5f * std::sin(0.3f * y)});
+    }
+  for (int j = 0; j + 1 < r; ++j)
+    for (int i = 0; i + 1 < c; ++i) {
+      const uint32_t a = j * c + i, b = a + 1, d = a + c, e = d + 1;
+      if (2 * i + 1 < c - 1) {
+        m.triangles.push_back({a, b, e});
+        m.triangles.push_back({a, e, d});
+      } else {
+        m.triangles.push_back({a, b, d});
+        m.triangles.push_back({b, e, d});
+      }
+    }
+  return m;
+}
+
+SpringSolver makeSolver(const TriMesh& mesh, SpringModelOptions mo = {},
+                        SpringSolverOptions so = {}) {
+  Expected<SpringModel> model = buildSpringModel(mesh, mo);
+  EXPECT_TRUE(model.ok());
+  return SpringSolver(std::move(model).value(), so);
+}
+
+TEST(SpringModel, OneSpringPerEdgePlusOneBendingSpringPerInteriorEdge) {
+  const int c = 7, r = 5;
+  const SpringModel m = *buildSpringModel(grid(c, r));
+  const size_t edges = size_t((c - 1) * r + c * (r - 1) + (c - 1) * (r - 1));
+  const size_t boundary = size_t(2 * (c - 1) + 2 * (r - 1));
+  EXPECT_EQ(m.springCount(), edges + (edges - boundary));
+  for (size_t s = 0; s < m.springCount(); ++s) {
+    EXPECT_LT(m.springA[s], m.springB[s]);
+    EXPECT_GT(m.restLength[s], 0.0f);
+  }
+  // The internal order is a permutation.
+  std::vector<uint32_t> sorted = m.order;
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t i = 0; i < sorted.size(); ++i) EXPECT_EQ(sorted[i], i);
+}
+
+TEST(SpringModel, RejectsBadInput) {
+  TriMesh broken = grid(4, 4);
+  broken.triangles[0][1] = 999;
+  EXPECT_FALSE(buildSpringModel(broken).ok());
+  SpringModelOptions o;
+  o.vertexMass = 0.0f;
+  EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  o = {};
+  o.edgeStiffness = std::nanf("");
+  EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  o = {};
+  o.stiffnessScale = {1.0f, 2.0f};
+  EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  SpringSolverOptions so;
+  so.safety = 1.5f;
+  EXPECT_FALSE(SpringSolver::create(*buildSpringModel(grid(4, 4)), so).ok());
+}
+
+TEST(SpringSolver, ZeroForceLeavesTheFaceExactlyAtRest) {
+  const TriMesh mesh = grid(20, 15);
+  SpringSolver solver = makeSolver(mesh);
+  for (int f = 0; f < 30; ++f) solver.advance(1.0f / 30.0f);
+  const auto p = solver.positions();
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p[i], mesh.positions[i]) << i;
+  EXPECT_EQ(solver.kineticEnergy(), 0.0);
+}
+
+TEST(SpringSolver, UniformForceTranslatesByForceOverRestStiffness) {
+  // A uniform force leaves every spring at rest length; only F_r = k (P0 - P) resists.
+  const TriMesh mesh = grid(12, 10);
+  SpringSolverOptions so;
+  so.damping = 1.0f;
+  SpringSolver solver = makeSolver(mesh, {}, so);
+  const glm::vec3 f(0.5f, -1.0f, 2.0f);
+  ASSERT_TRUE(solver.setExternalForces(std::vector<glm::vec3>(mesh.vertexCount(), f)).ok());
+  for (int k = 0; k < 300; ++k) solver.advance(1.0f / 30.0f);
+  const auto p = solver.positions();
+  for (size_t i = 0; i < p.size(); ++i)
+    EXPECT_LT(glm::length(p[i] - mesh.positions[i] - f / so.restStiffness), 1e-3f);
+}
+
+TEST(SpringSolver, InternalForcesConserveMomentum) {
+  const TriMesh mesh = grid(10, 10);
+  SpringSolverOptions so;
+  so.damping = 0.0f;
+  so.restStiffness = 0.0f;
+  SpringSolver solver = makeSolver(mesh, {}, so);
+  std::mt19937 rng(1);
+  std::normal_distribution<float> n(0.0f, 0.3f);
+  auto p = mesh.positions;
+  for (auto& q : p) q += glm::vec3(n(rng), n(rng), n(rng));
+  ASSERT_TRUE(solver.setPositions(p).ok());
+  const auto centroid = [](const std::vector<glm::vec3>& v) {
+    glm::dvec3 c(0.0);
+    for (const auto& q : v) c += glm::dvec3(q);
+    return c / double(v.size());
+  };
+  const glm::dvec3 before = centroid(solver.positions());
+  for (int f = 0; f < 20; ++f) solver.advance(1.0f / 30.0f);
+  // Zero total force: the centre of mass does not move (equal masses, zero initial velocity).
+  EXPECT_LT(glm::length(centroid(solver.positions()) - before), 1e-3);
+  EXPECT_GT(solver.kineticEnergy(), 0.0);
+}
+
+TEST(SpringSolver, DampedEnergyDecreases) {
+  const TriMesh mesh = grid(16, 12);
+  SpringSolver solver = makeSolver(mesh);
+  auto p = mesh.positions;
+  for (size_t i = 0; i < p.size(); i += 3) p[i].z += 1.5f;
+  ASSERT_TRUE(solver.setPositions(p).ok());
+  double energy = solver.springEnergy() + solver.kineticEnergy();
+  const double initial = energy;
+  for (int f = 0; f < 60; ++f) {
+    solver.advance(1.0f / 30.0f);
+    const double e = solver.springEnergy() + solver.kineticEnergy();
+    // Symplectic Euler's energy wobbles at round-off level once the motion has died out.
+    if (energy > 1e-4 * initial) EXPECT_LE(e, energy * 1.0001) << "frame " << f;
+    energy = e;
+  }
+  EXPECT_LT(energy, 1e-2 * initial);
+}
+
+TEST(SpringSolver, StableStepScalesWithSqrtOfMassOverStiffness) {
+  const TriMesh mesh = grid(8, 8);
+  SpringModelOptions light;
+  SpringModelOptions heavy;
+  heavy.vertexMass = light.vertexMass * 4.0f;
+  const float a = makeSolver(mesh, light).stableTimeStep();
+  const float b = makeSolver(mesh, heavy).stableTimeStep();
+  EXPECT_NEAR(b / a, 2.0f, 1e-4f);
+  SpringSolver s = makeSolver(mesh);
+  const StepSummary sum = s.advance(1.0f / 30.0f);
+  EXPECT_LE(sum.substep, s.stableTimeStep() * 1.0001f);
+  EXPECT_NEAR(sum.substep * sum.substeps, 1.0f / 30.0f, 1e-6f);
+}
+
+TEST(SpringSolver, StaysFiniteAtExtremeSettings) {
+  const TriMesh mesh = grid(10, 8);
+  struct Case {
+    float k, mass, force, frame;
+  };
+  for (const Case& c : {Case{1e9f, 1e-6f, 1e6f, 1.0f}, Case{1e9f, 1e6f, 1e6f, 1.0f / 240},
+                        Case{0.0f, 1e-6f, 1e6f, 1.0f}, Case{1e-3f, 1e-6f, 1e6f, 0.5f}}) {
+    SpringModelOptions mo;
+    mo.edgeStiffness = mo.bendStiffness = c.k;
+    mo.vertexMass = c.mass;
+    SpringSolverOptions so;
+    so.maxSubsteps = 2000;
+    SpringSolver s = makeSolver(mesh, mo, so);
+    std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f));
+    f[5] = {c.force, -c.force, c.force};
+    ASSERT_TRUE(s.setExternalForces(f).ok());
+    for (int k = 0; k < 10; ++k) s.advance(c.frame);
+    for (const glm::vec3& p : s.positions())
+      ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << c.k;
+  }
+  SpringSolver s = makeSolver(mesh);
+  std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f));
+  f[3].x = std::nanf("");
+  EXPECT_FALSE(s.setExternalForces(f).ok());
+  EXPECT_FALSE(s.setExternalForces(std::vector<glm::vec3>(3)).ok());
+}
+
+TEST(SpringSolver, MirroredForcesGiveMirroredShapes) {
+  const int c = 15, r = 9;
+  const TriMesh mesh = grid(c, r);
+  std::vector<glm::vec3> left(mesh.vertexCount(), glm::vec3(0.0f)), right = left;
+  const int j = 4, i = 3;
+  left[size_t(j * c + i)] = {-100.0f, 30.0f, 15.0f};
+  right[size_t(j * c + (c - 1 - i))] = {100.0f, 30.0f, 15.0f};
+  SpringSolver a = makeSolver(mesh), b = makeSolver(mesh);
+  ASSERT_TRUE(a.setExternalForces(left).ok());
+  ASSERT_TRUE(b.setExternalForces(right).ok());
+  for (int f = 0; f < 30; ++f) {
+    a.advance(1.0f / 30.0f);
+    b.advance(1.0f / 30.0f);
+  }
+  const auto pa = a.positions(), pb = b.positions();
+  float moved = 0.0f;
+  for (int jj = 0; jj < r; ++jj)
+    for (int ii = 0; ii < c; ++ii) {
+      const glm::vec3 p = pa[size_t(jj * c + ii)], q = pb[size_t(jj * c + (c - 1 - ii))];
+      EXPECT_NEAR(p.x, -q.x, 1e-3f);
+      EXPECT_NEAR(p.y, q.y, 1e-3f);
+      EXPECT_NEAR(p.z, q.z, 1e-3f);
+      moved = std::max(moved, glm::length(p - mesh.positions[size_t(jj * c + ii)]));
+    }
+  EXPECT_GT(moved, 0.5f);
+}
+
+TEST(SpringSolver, ResultDoesNotDependOnTheMeshVertexOrder) {
+  const TriMesh mesh = grid(12, 9);
+  std::vector<uint32_t> perm(mesh.vertexCount());
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(5));
+  TriMesh shuffled = mesh;
+  for (size_t i = 0; i < perm.size(); ++i) shuffled.positions[perm[i]] = mesh.positions[i];
+  for (auto& t : shuffled.triangles)
+    for (auto& v : t) v = perm[v];
+  std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f)), fs = f;
+  f[40] = {0.0f, 20.0f, 0.0f};
+  fs[perm[40]] = f[40];
+  SpringSolver a = makeSolver(mesh), b = makeSolver(shuffled);
+  ASSERT_TRUE(a.setExternalForces(f).ok());
+  ASSERT_TRUE(b.setExternalForces(fs).ok());
+  for (int k = 0; k < 20; ++k) {
+    a.advance(1.0f / 30.0f);
+    b.advance(1.0f / 30.0f);
+  }
+  const auto pa = a.positions(), pb = b.positions();
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_LT(glm::length(pa[i] - pb[perm[i]]), 1e-3f);
+}
+
+}  // namespace
+}  // namespace mimic
