@@ -320,6 +320,18 @@ TEST(ShaderLibraryTest, ExpandsIncludesAndDefinesAfterVersion) {
   EXPECT_THAT(*text, ::testing::Not(HasSubstr("#include")));
 }
 
+TEST(ShaderLibraryTest, DefaultSearchHonoursTheEnvironmentStrictly) {
+  Expected<ShaderLibrary> fromTree = ShaderLibrary::open();
+  ASSERT_TRUE(fromTree.ok());
+  EXPECT_FALSE(fromTree->isEmbedded());  // the source tree's shaders/ exists here
+  ASSERT_EQ(setenv("MIMIC_SHADER_DIR", "/nonexistent/env/shaders", 1), 0);
+  Expected<ShaderLibrary> fromEnv = ShaderLibrary::open();
+  unsetenv("MIMIC_SHADER_DIR");
+  ASSERT_FALSE(fromEnv.ok());
+  EXPECT_THAT(fromEnv.error().message, HasSubstr("MIMIC_SHADER_DIR"));
+  EXPECT_THAT(fromEnv.error().message, HasSubstr("/nonexistent/env/shaders"));
+}
+
 class TempDir {
  public:
   TempDir() {

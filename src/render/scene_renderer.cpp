@@ -167,7 +167,7 @@ struct SceneRenderer::Impl {
   void uploadFrame(const RenderScene& scene, int width, int height);
   void uploadMesh(const RenderScene& scene);
   void drawBackground(const RenderScene& scene);
-  void drawShadedMesh(const RenderScene& scene, int width, int height);
+  void drawShadedMesh(const RenderScene& scene);
   void drawOverlays(const RenderScene& scene);
   void drawPost(const RenderScene& scene, const FrameTarget& target);
 };
@@ -264,7 +264,7 @@ void SceneRenderer::Impl::drawBackground(const RenderScene& scene) {
   glDepthMask(GL_TRUE);
 }
 
-void SceneRenderer::Impl::drawShadedMesh(const RenderScene& scene, int width, int height) {
+void SceneRenderer::Impl::drawShadedMesh(const RenderScene& scene) {
   if (!scene.mesh) return;
   const Program& p = scene.wireframe ? programs.meshWireframe : programs.mesh;
   glEnable(GL_DEPTH_TEST);
@@ -384,7 +384,7 @@ Status SceneRenderer::drawColor(const RenderScene& scene, const FrameTarget& tar
   glDisable(GL_BLEND);
   glClear(GL_DEPTH_BUFFER_BIT);
   m.drawBackground(scene);
-  m.drawShadedMesh(scene, target.width, target.height);
+  m.drawShadedMesh(scene);
   m.drawOverlays(scene);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, m.color.msaa.get());
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.color.resolved.get());
