@@ -139,6 +139,18 @@ glm::vec3 worldDirection(const glm::vec3& direction, const Lights& lights, const
   return len > 0.0f ? d / len : glm::vec3(0.0f, 0.0f, 1.0f);
 }
 
+// State a host (the viewer, Dear ImGui) may have left that would change what the passes draw.
+void resetState() {
+  glDisable(GL_CULL_FACE);  // two-sided: open meshes show their inside
+  glDisable(GL_BLEND);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_FRAMEBUFFER_SRGB);  // the post pass encodes sRGB itself
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+}
+
 float overlayDepthOffset(const RenderScene& scene) {
   if (scene.overlayDepthOffset) return *scene.overlayDepthOffset;
   if (scene.mesh && !scene.mesh->positions.empty())
@@ -380,8 +392,7 @@ Status SceneRenderer::drawColor(const RenderScene& scene, const FrameTarget& tar
   m.uploadMesh(scene);
   glBindFramebuffer(GL_FRAMEBUFFER, m.color.msaa.get());
   glViewport(0, 0, target.width, target.height);
-  glDisable(GL_CULL_FACE);  // two-sided: open meshes show their inside
-  glDisable(GL_BLEND);
+  resetState();
   glClear(GL_DEPTH_BUFFER_BIT);
   m.drawBackground(scene);
   m.drawShadedMesh(scene);
@@ -405,8 +416,7 @@ Status SceneRenderer::drawGeometry(const RenderScene& scene, int width, int heig
   m.uploadMesh(scene);
   glBindFramebuffer(GL_FRAMEBUFFER, m.geometry.fbo.get());
   glViewport(0, 0, width, height);
-  glDisable(GL_BLEND);
-  glDisable(GL_CULL_FACE);
+  resetState();
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glClearColor(0.0f, 0.0f, 0.0f, -1.0f);  // w < 0: no surface

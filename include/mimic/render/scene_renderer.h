@@ -18,8 +18,10 @@
 // Buffers persist across frames: each draw re-uploads the mesh's vertex data (positions,
 // normals, colours) into the existing buffers in place, and re-creates the index buffer only
 // when the triangle list changes, so animating a mesh costs one vertex upload per frame.
-// Normals are computed (area-weighted) when the mesh has none. GL state the passes touch
-// (program, VAO, framebuffer bindings, depth test, blending, viewport) is left undefined.
+// Normals are computed (area-weighted) when the mesh has none. The passes set the state they
+// rely on (they disable culling, blending, scissor and stencil tests and GL_FRAMEBUFFER_SRGB:
+// the target receives sRGB-encoded values); what they touch (program, VAO, framebuffer and
+// texture bindings, depth test, blending, viewport) is left undefined afterwards.
 
 #include <filesystem>
 #include <memory>
