@@ -101,6 +101,10 @@ TEST(MaskIo, RefusesOtherFormatsAndVersions) {
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.error().message.find("broken.json:2:"), std::string::npos) << m.error().message;
   EXPECT_FALSE(parseMask("", "empty.json").ok());
+  // A number too large for a double is an error, not an exception (found by the fuzzer).
+  Expected<WrinkleMask> huge = parseMask("{\"version\": 1111e1111111111122222222}", "huge.json");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.error().message.find("huge.json"), std::string::npos);
 }
 
 TEST(MaskIo, LoadErrorsNameTheFile) {

@@ -19,16 +19,19 @@ Aabb boundingBox(const std::vector<glm::vec3>& positions) {
 
 std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,
                                             const std::vector<std::array<uint32_t, 3>>& triangles) {
-  std::vector<glm::vec3> normals(positions.size(), glm::vec3(0.0f));
+  // Accumulated in double: float cross products of huge (but finite) coordinates overflow.
+  std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
   for (const auto& t : triangles) {
+    const glm::dvec3 p0(positions[t[0]]), p1(positions[t[1]]), p2(positions[t[2]]);
     // The unnormalised cross product weights each face by twice its area.
-    const glm::vec3 n =
-        glm::cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
-    for (uint32_t v : t) normals[v] += n;
+    const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+    for (uint32_t v : t) sum[v] += n;
   }
-  for (glm::vec3& n : normals) {
-    const float len = glm::length(n);
-    n = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+  std::vector<glm::vec3> normals(positions.size());
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double len = glm::length(sum[i]);
+    normals[i] =
+        len > 0.0 && std::isfinite(len) ? glm::vec3(sum[i] / len) : glm::vec3(0.0f, 0.0f, 1.0f);
   }
   return normals;
 }

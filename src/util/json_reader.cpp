@@ -24,6 +24,9 @@ Expected<JsonReader::Json> JsonReader::parse(const std::string& text) const {
     if (colon != std::string::npos) what = what.substr(colon);
     return Error{source_ + ":" + std::to_string(line) + ":" + std::to_string(col) +
                  ": invalid JSON: " + what};
+  } catch (const Json::exception& e) {
+    // Not a syntax error but still bad input, e.g. a number too large for a double.
+    return Error{source_ + ": invalid JSON: " + e.what()};
   }
 }
 
