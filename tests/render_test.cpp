@@ -539,6 +539,25 @@ TEST_F(RenderTest, KeyLitSideIsBrighterThanTheShadowedSide) {
   }
 }
 
+TEST_F(RenderTest, AFurrowReadsUnderTheDefaultKeyLight) {
+  // A 1 mm deep, 2 mm wide horizontal groove in a 40 mm plane, like a forehead wrinkle seen
+  // from 300 mm. The default key comes from above: the groove's lower wall faces it, the
+  // upper wall turns away.
+  TriMesh plane = makePlane(40.0f, 200);
+  for (glm::vec3& p : plane.positions) p.z = -1.0f * std::exp(-(p.y / 2.0f) * (p.y / 2.0f));
+  RenderScene s = sphereScene();
+  s.mesh = &plane;
+  const RenderResult r = render(s, RenderOutputs{});
+  auto lum = [&](float y) {
+    const glm::ivec2 p = pixelOf(s.camera, {0.0f, y, -1.0f * std::exp(-(y / 2.0f) * (y / 2.0f))});
+    return luminance(r.rgba, r.pixel(p.x, p.y));
+  };
+  const float flat = lum(10.0f), lowerWall = lum(-1.4f), upperWall = lum(1.4f);
+  EXPECT_GT(lowerWall, flat + 10.0f);
+  EXPECT_LT(upperWall, flat - 20.0f);
+  EXPECT_GT(lowerWall - upperWall, 40.0f) << "lower " << lowerWall << " upper " << upperWall;
+}
+
 TEST_F(RenderTest, WorldSpaceLightsDoNotTurnWithTheCamera) {
   RenderScene s = sphereScene();
   s.lights.cameraRelative = false;
