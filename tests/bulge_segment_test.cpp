@@ -114,7 +114,7 @@ TEST(BulgeSegment, Gauss16AgreesWithAdaptiveOnSmoothSegments) {
 
 TEST(BulgeSegment, HomogeneousOfDegreeOne) {
   for (const BulgeAsymmetry asym : {BulgeAsymmetry{}, BulgeAsymmetry::nasolabial()})
-    for (double k : {0.01, 0.5, 3.0, 250.0}) {
+    for (double k : {1e-200, 0.01, 0.5, 3.0, 250.0, 1e200}) {  // no overflow at either end
       const BulgeSegment s{1.7, 2.3, 1.1, asym};
       const BulgeSegment ks{k * s.d, k * s.a, s.alpha, asym};
       const double base = bulgeArcLengthAdaptive(s).length;
@@ -187,6 +187,21 @@ TEST(BulgeSegment, AdaptiveReportsConvergenceAndValidatesOptions) {
   bad.maxDepth = 0;
   EXPECT_FALSE(bad.validate(&error));
   EXPECT_NE(error.find("maxDepth"), std::string::npos);
+  bad = {};
+  bad.relativeTolerance = 1e-17;  // below rounding
+  EXPECT_FALSE(bad.validate(&error));
+  bad = {};
+  bad.maxIntervals = 0;
+  EXPECT_FALSE(bad.validate(&error));
+  EXPECT_NE(error.find("maxIntervals"), std::string::npos);
+  // A tolerance rounding cannot meet stops at the interval budget instead of recursing
+  // 2^maxDepth times, and still returns a good length.
+  AdaptiveArcLengthOptions strict;
+  strict.relativeTolerance = 1e-15;
+  strict.maxIntervals = 200;
+  const ArcLengthSummary capped = bulgeArcLengthAdaptive(loop, strict);
+  EXPECT_LE(capped.intervals, 210);
+  EXPECT_NEAR(capped.length, sum.length, 1e-11 * sum.length);
 }
 
 TEST(BulgeSegment, ValidateNamesTheBadField) {

@@ -160,7 +160,7 @@ TEST(BulgeSolver, NoDilatationMeansFlat) {
 }
 
 TEST(BulgeSolver, ChordsOutsideTheTableAreScaledExactly) {
-  for (double d : {0.001, 0.05, 25.0, 400.0}) {
+  for (double d : {1e-200, 0.001, 0.05, 25.0, 400.0, 1e200}) {
     const BulgeQuery q{d, 1.1 * d, 0.8 * d};
     const BulgeSolution s = solveBulge(table2D(), q);
     EXPECT_EQ(s.status, BulgeStatus::kScaled) << d;

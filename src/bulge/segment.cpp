@@ -6,6 +6,10 @@
 #include <cmath>
 #include <numbers>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace mimic {
 namespace {
 
@@ -72,31 +76,64 @@ constexpr MappedRule mapRule(double lo, double hi) {
 constexpr MappedRule kHalfRule = mapRule(0.0, 0.5);
 constexpr MappedRule kUnitRule = mapRule(0.0, 1.0);
 
-double applyRule(const DerivativePoly& p, const MappedRule& r) {
-  double sum = 0.0;
-  for (size_t i = 0; i < r.u.size(); ++i) {
-    const double u = r.u[i];
-    const double x = p.x0 + u * (p.x1 + u * p.x2);
-    const double y = p.y0 + u * (p.y1 + u * p.y2);
-    sum += r.w[i] * std::sqrt(x * x + y * y);
+// Σ w[i]·|C'(u[i])| for an even n. Square-root throughput bounds this loop and std::sqrt's
+// errno contract keeps GCC from pairing the roots, so on x86-64 (SSE2 is baseline) two lanes
+// go through one sqrtpd.
+double weightedSpeedSum(const DerivativePoly& p, const double* u, const double* w, size_t n) {
+#if defined(__SSE2__)
+  __m128d sum = _mm_setzero_pd();
+  const __m128d x0 = _mm_set1_pd(p.x0), x1 = _mm_set1_pd(p.x1), x2 = _mm_set1_pd(p.x2);
+  const __m128d y0 = _mm_set1_pd(p.y0), y1 = _mm_set1_pd(p.y1), y2 = _mm_set1_pd(p.y2);
+  for (size_t i = 0; i < n; i += 2) {
+    const __m128d t = _mm_loadu_pd(u + i);
+    const __m128d x = _mm_add_pd(x0, _mm_mul_pd(t, _mm_add_pd(x1, _mm_mul_pd(t, x2))));
+    const __m128d y = _mm_add_pd(y0, _mm_mul_pd(t, _mm_add_pd(y1, _mm_mul_pd(t, y2))));
+    const __m128d speed = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y)));
+    sum = _mm_add_pd(sum, _mm_mul_pd(_mm_loadu_pd(w + i), speed));
   }
+  alignas(16) double lanes[2];
+  _mm_store_pd(lanes, sum);
+  return lanes[0] + lanes[1];
+#else
+  double sum = 0.0;
+  for (size_t i = 0; i < n; ++i) sum += w[i] * p.speed(u[i]);
   return sum;
+#endif
+}
+
+double applyRule(const DerivativePoly& p, const MappedRule& r) {
+  return weightedSpeedSum(p, r.u.data(), r.w.data(), r.u.size());
 }
 
 double gauss8(const DerivativePoly& p, double lo, double hi) {
   const double m = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
-  double sum = 0.0;
-  for (size_t i = 0; i < kX8.size(); ++i)
-    sum += kW8[i] * (p.speed(m - h * kX8[i]) + p.speed(m + h * kX8[i]));
-  return sum * h;
+  std::array<double, 8> u, w;
+  for (size_t i = 0; i < kX8.size(); ++i) {
+    u[2 * i] = m - h * kX8[i];
+    u[2 * i + 1] = m + h * kX8[i];
+    w[2 * i] = w[2 * i + 1] = kW8[i];
+  }
+  return h * weightedSpeedSum(p, u.data(), w.data(), u.size());
 }
 
+// Up to six cut points in [0, 1]: the ends and the roots of both derivative components.
+struct Cuts {
+  std::array<double, 6> u{};
+  int count = 0;
+  void push(double v) {
+    // Insertion keeps them sorted (std::sort on this tiny array trips GCC 12's -Warray-bounds).
+    int i = count++;
+    for (; i > 0 && u[i - 1] > v; --i) u[i] = u[i - 1];
+    u[i] = v;
+  }
+};
+
 // Roots of c0 + c1 u + c2 u² strictly inside (0, 1), appended to `out`.
-void appendUnitRoots(double c0, double c1, double c2, std::vector<double>& out) {
+void appendUnitRoots(double c0, double c1, double c2, Cuts& out) {
   const double scale = std::abs(c0) + std::abs(c1) + std::abs(c2);
   if (scale == 0.0) return;
   auto keep = [&](double u) {
-    if (u > 0.0 && u < 1.0) out.push_back(u);
+    if (u > 0.0 && u < 1.0) out.push(u);
   };
   if (std::abs(c2) <= 1e-14 * scale) {
     if (std::abs(c1) > 1e-14 * scale) keep(-c0 / c1);
@@ -113,6 +150,7 @@ void appendUnitRoots(double c0, double c1, double c2, std::vector<double>& out) 
 struct AdaptiveState {
   const DerivativePoly& poly;
   int maxDepth;
+  int maxIntervals;
   double errorSum = 0.0;
   int intervals = 0;
   bool converged = true;
@@ -123,7 +161,10 @@ double adaptive(AdaptiveState& st, double lo, double hi, double whole, double to
   const double left = gauss8(st.poly, lo, mid);
   const double right = gauss8(st.poly, mid, hi);
   const double diff = std::abs(left + right - whole);
-  if (diff <= tol || depth >= st.maxDepth || mid <= lo || mid >= hi) {
+  // The interval budget keeps an unreachable tolerance (rounding) from recursing 2^maxDepth
+  // times.
+  if (diff <= tol || depth >= st.maxDepth || st.intervals >= st.maxIntervals || mid <= lo ||
+      mid >= hi) {
     if (diff > tol) st.converged = false;
     st.errorSum += diff;
     ++st.intervals;
@@ -131,6 +172,14 @@ double adaptive(AdaptiveState& st, double lo, double hi, double whole, double to
   }
   return adaptive(st, lo, mid, left, 0.5 * tol, depth + 1) +
          adaptive(st, mid, hi, right, 0.5 * tol, depth + 1);
+}
+
+// S is homogeneous, so quadrature runs on the segment scaled to max(d, a) = 1: squares of
+// |C'| can then neither overflow nor underflow, whatever the unit.
+double normalise(const BulgeSegment& s, BulgeSegment& unit) {
+  const double m = std::max(s.d, s.a);
+  unit = {s.d / m, s.a / m, s.alpha, s.asymmetry};
+  return m;
 }
 
 }  // namespace
@@ -186,20 +235,22 @@ glm::dvec2 bulgeDerivative(const BulgeSegment& s, double u) {
 
 double bulgeArcLengthGauss16(const BulgeSegment& s) {
   assert(s.validate(nullptr));
-  const DerivativePoly p = derivativePoly(s);
-  if (s.asymmetry.isSymmetric()) return 2.0 * applyRule(p, kHalfRule);
-  return applyRule(p, kUnitRule);
+  BulgeSegment unit;
+  const double m = normalise(s, unit);
+  const DerivativePoly p = derivativePoly(unit);
+  if (s.asymmetry.isSymmetric()) return 2.0 * m * applyRule(p, kHalfRule);
+  return m * applyRule(p, kUnitRule);
 }
 
 bool AdaptiveArcLengthOptions::validate(std::string* error) const {
-  if (!(relativeTolerance > 0.0 && relativeTolerance < 1.0)) {
-    if (error) *error = "relativeTolerance must be in (0, 1)";
+  auto failWith = [&](const char* message) {
+    if (error) *error = message;
     return false;
-  }
-  if (maxDepth < 1 || maxDepth > 60) {
-    if (error) *error = "maxDepth must be in [1, 60]";
-    return false;
-  }
+  };
+  if (!(relativeTolerance >= 1e-15 && relativeTolerance < 1.0))
+    return failWith("relativeTolerance must be in [1e-15, 1)");
+  if (maxDepth < 1 || maxDepth > 60) return failWith("maxDepth must be in [1, 60]");
+  if (maxIntervals < 1) return failWith("maxIntervals must be >= 1");
   return true;
 }
 
@@ -207,23 +258,27 @@ ArcLengthSummary bulgeArcLengthAdaptive(const BulgeSegment& s,
                                         const AdaptiveArcLengthOptions& options) {
   assert(s.validate(nullptr));
   assert(options.validate(nullptr));
-  const DerivativePoly p = derivativePoly(s);
+  BulgeSegment unit;
+  const double m = normalise(s, unit);
+  const DerivativePoly p = derivativePoly(unit);
   // |C'| can only kink where both components vanish, so where either does is a safe place to
   // split; u = 1/2 is one for every symmetric segment.
-  std::vector<double> cuts{0.0, 1.0};
+  Cuts cuts;
+  cuts.push(0.0);
+  cuts.push(1.0);
   appendUnitRoots(p.x0, p.x1, p.x2, cuts);
   appendUnitRoots(p.y0, p.y1, p.y2, cuts);
-  std::sort(cuts.begin(), cuts.end());
-  // The chord bounds the length from below, so it sets a safe absolute tolerance.
-  const double tol = options.relativeTolerance * std::max(s.d, applyRule(p, kUnitRule));
-  AdaptiveState st{p, options.maxDepth};
+  // The chord bounds the length from below, the 16-point rule estimates it: together a safe
+  // absolute tolerance.
+  const double tol = options.relativeTolerance * std::max(unit.d, applyRule(p, kUnitRule));
+  AdaptiveState st{p, options.maxDepth, options.maxIntervals};
   double length = 0.0;
-  for (size_t i = 0; i + 1 < cuts.size(); ++i) {
-    const double lo = cuts[i], hi = cuts[i + 1];
+  for (int i = 0; i + 1 < cuts.count; ++i) {
+    const double lo = cuts.u[i], hi = cuts.u[i + 1];
     if (hi - lo <= 1e-15) continue;
     length += adaptive(st, lo, hi, gauss8(p, lo, hi), tol * (hi - lo), 0);
   }
-  return {length, st.errorSum, st.intervals, st.converged};
+  return {m * length, m * st.errorSum, st.intervals, st.converged};
 }
 
 double bulgeArcLength(double d, double a, double alpha) {

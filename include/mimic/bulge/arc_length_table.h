@@ -7,12 +7,13 @@
 // ranges and steps are Options; each range must be a whole number of steps. Node values are
 // computed once, by adaptive Gauss–Legendre quadrature, for the segment family of
 // Options::asymmetry (symmetric by default; BulgeAsymmetry::nasolabial() for folds), and
-// stored as floats (4 bytes a node: the paper grid is 19 KiB, the [0, π] one 19.0 KiB too).
+// stored as floats (4 bytes a node: 9.9 KiB for the paper grid, 18.9 KiB for the [0, π] one).
 //
-// lookup() clamps (d, a, α) to the table box and returns NaN for non-finite input; it neither
-// allocates nor branches on the data. Because S is homogeneous of degree 1, a query outside
-// the box in d or a can be answered exactly by scaling: lookupScaled() does that. The inverse
-// problem (find a, α for a target length) is BulgeSolver's (bulge_solver.h).
+// lookup() clamps (d, a, α) to the table box and returns NaN for non-finite input; it does not
+// allocate (precomputed strides, eight float loads). Because S is homogeneous of degree 1, a
+// query outside the box in d or a is answered by scaling it into the box, with no error beyond
+// the table's own: lookupScaled() does that. The inverse problem (find a, α for a target
+// length) is solveBulge's (bulge_solver.h).
 
 #include <cstddef>
 #include <numbers>

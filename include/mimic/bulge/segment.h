@@ -58,14 +58,16 @@ glm::dvec2 bulgePoint(const BulgeSegment& s, double u);
 glm::dvec2 bulgeDerivative(const BulgeSegment& s, double u);
 
 // S by the fixed 16-point Gauss–Legendre rule: 16 evaluations of |C'|. A symmetric segment
-// is integrated on [0, 1/2] and doubled (|C'| is mirror-symmetric and its only possible kink,
-// the cusp at a cos α = 3d, sits at u = 1/2); an asymmetric one on [0, 1]. Relative error
-// below 1e-6 on smooth segments, up to about 0.6 % on near-cusp loops (a cos α ≳ 3d).
+// is integrated on [0, 1/2] and doubled (|C'| is mirror-symmetric, and the cusp it has when
+// a cos α = 3d sits at u = 1/2); an asymmetric one on [0, 1]. Relative error
+// below 1e-5 for α <= π/2 and a cos α < 2.5d, up to about 0.6 % near cusps and loops (1.3 %
+// for the nasolabial family): fast, but bulgeArcLengthAdaptive is the reference.
 double bulgeArcLengthGauss16(const BulgeSegment& s);
 
 struct AdaptiveArcLengthOptions {
-  double relativeTolerance = 1e-12;  // on the whole length; in (0, 1)
+  double relativeTolerance = 1e-12;  // on the whole length; in [1e-15, 1)
   int maxDepth = 48;                 // bisection levels per starting interval; in [1, 60]
+  int maxIntervals = 4096;           // accepted intervals in all (typical: 3 to 40); >= 1
   bool validate(std::string* error) const;
 };
 
@@ -73,7 +75,7 @@ struct ArcLengthSummary {
   double length = 0.0;
   double errorEstimate = 0.0;  // sum of |coarse − fine| over the accepted intervals
   int intervals = 0;           // accepted intervals
-  bool converged = false;      // false if some interval hit maxDepth
+  bool converged = false;      // false if an interval hit maxDepth or the budget ran out
 };
 
 // S by adaptive Gauss–Legendre quadrature (the reference): the intervals between the roots of
