@@ -937,3 +937,27 @@ TEST(GltfValidator, MimicsGltfAndGlbHaveNoErrors) {
 
 }  // namespace
 }  // namespace mimic
+
+namespace mimic {
+namespace {
+
+// Found by mesh_stl_fuzz: corners a denormal apart merged non-transitively, so a file that read
+// did not read back once written. Tiny coordinates now read as 0.
+TEST(MeshReadStl, TinyCoordinatesReadAsZeroAndRoundTrip) {
+  TriMesh m;
+  const float tiny = 5.6e-45f;  // a denormal
+  m.positions = {{0, 0, 0}, {1, 0, tiny}, {0, 1, 0}, {tiny, tiny, 1}};
+  m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  Expected<std::string> bytes = writeMeshToBytes(m, MeshFormat::Stl, "tiny.stl");
+  ASSERT_TRUE(bytes.ok()) << bytes.error().message;
+  Expected<TriMesh> back = readMeshFromBytes(*bytes, MeshFormat::Stl, "tiny.stl");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  for (const glm::vec3& p : back->positions)
+    for (int c = 0; c < 3; ++c) EXPECT_TRUE(p[c] == 0.0f || std::fabs(p[c]) >= 1e-30f);
+  Expected<std::string> again = writeMeshToBytes(*back, MeshFormat::Stl, "tiny.stl");
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(readMeshFromBytes(*again, MeshFormat::Stl, "tiny.stl").ok());
+}
+
+}  // namespace
+}  // namespace mimic

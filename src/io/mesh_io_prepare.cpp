@@ -867,6 +867,17 @@ bool sameCorner(const Corner& a, const Corner& b) {
          std::fabs(a[2] - b[2]) <= FLT_MIN;
 }
 
+// Coordinates below 1e-30 (denormals and their neighbours) are read as 0. Above that, distinct
+// floats differ by more than FLT_MIN, so OpenMesh's FLT_MIN corner merge is exact equality and
+// a file that reads also reads back after it is written (a fuzzer found a merge that was not
+// transitive among denormals).
+constexpr float kTinyCoordinate = 1e-30f;
+bool snapTiny(float* v) {
+  if (*v == 0.0f || std::fabs(*v) >= kTinyCoordinate) return false;
+  *v = 0.0f;
+  return true;
+}
+
 Status checkFacet(const std::array<Corner, 3>& c, size_t facet) {
   for (int i = 0; i < 3; ++i)
     if (sameCorner(c[i], c[(i + 1) % 3]))
@@ -886,17 +897,22 @@ bool iequals(std::string_view a, std::string_view b) {
 
 Expected<PreparedMesh> prepareBinaryStl(std::string_view bytes, size_t facets) {
   if (facets == 0) return Error{"contains no faces (binary STL with 0 triangles)"};
+  std::string snapped(bytes);
   for (size_t f = 0; f < facets; ++f) {
-    const char* rec = bytes.data() + 84 + 50 * f;
+    char* rec = snapped.data() + 84 + 50 * f;
     std::array<Corner, 3> corners;
     for (int k = 0; k < 3; ++k) {
       std::memcpy(corners[k].data(), rec + 12 + 12 * k, 12);
-      for (float v : corners[k])
+      for (float& v : corners[k]) {
         if (!std::isfinite(v))
           return Error{"facet " + std::to_string(f) + " has a non-finite coordinate"};
+        snapTiny(&v);
+      }
+      std::memcpy(rec + 12 + 12 * k, corners[k].data(), 12);
     }
     if (Status st = checkFacet(corners, f); !st.ok()) return st.error();
   }
+  bytes = snapped;
   PreparedMesh out;
   out.positions.reserve(3 * facets);
   for (size_t f = 0; f < facets; ++f)
@@ -974,6 +990,7 @@ Expected<PreparedMesh> prepareAsciiStl(std::string_view bytes) {
       for (int c = 0; c < 3; ++c) {
         if (Status st = checkFloat(t[1 + c], lines.number(), context); !st.ok()) return st.error();
         parseFloatToken(t[1 + c], &corners[k][c]);
+        if (snapTiny(&corners[k][c])) t[1 + c] = "0";
       }
       appendJoined(&out.bytes, t, 0, 4);
     }
