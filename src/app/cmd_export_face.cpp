@@ -31,15 +31,13 @@ void addFaceOptions(CLI::App* sub, FaceOpts& o) {
       ->check(CLI::Range(1, 16));
 }
 
-Expected<MaskMesh> buildFace(const FaceOpts& o, WrinkleMask* maskOut) {
+Expected<MaskMesh> buildFace(const FaceOpts& o) {
   Expected<WrinkleMask> mask = loadMaskOrDefault(o.mask);
   if (!mask) return mask.error();
   TessellationOptions t;
   t.samplesPerPatch = o.density;
   t.wrinkleRefinement = o.refinement;
-  Expected<MaskMesh> mm = tessellateMask(*mask, t);
-  if (mm && maskOut) *maskOut = std::move(mask).value();
-  return mm;
+  return tessellateMask(*mask, t);
 }
 
 // Polylines through the mesh vertices of each wrinkle: exactly what the sprung mesh carries.
@@ -62,7 +60,7 @@ Json wrinklesJson(const MaskMesh& mm) {
 }
 
 int runExportFace(const FaceOpts& o) {
-  Expected<MaskMesh> mm = buildFace(o, nullptr);
+  Expected<MaskMesh> mm = buildFace(o);
   if (!mm) return fail("export-face", mm.error().message);
   if (Expected<MeshFormat> f = meshFormatFromPath(o.out); !f)
     return fail("export-face", f.error().message);
@@ -79,7 +77,7 @@ int runExportFace(const FaceOpts& o) {
 }
 
 int runExportWrinkles(const FaceOpts& o) {
-  Expected<MaskMesh> mm = buildFace(o, nullptr);
+  Expected<MaskMesh> mm = buildFace(o);
   if (!mm) return fail("export-wrinkles", mm.error().message);
   if (Status st = writeFileAtomically(o.out, wrinklesJson(*mm).dump(1) + "\n"); !st)
     return fail("export-wrinkles", st.error().message);

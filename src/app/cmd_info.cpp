@@ -7,7 +7,6 @@
 #include "command.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/mask/mask_io.h"
-#include "mimic/util/atomic_file.h"
 
 namespace mimic::app {
 namespace {
