@@ -2,6 +2,7 @@
 // rotated, moved and re-triangulated, whose exact characteristic points are known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -10,62 +11,50 @@
 
 #include "mimic/mask/mask_io.h"
 #include "mimic/transfer/mask_transfer.h"
+#include "transfer_faces.h"
 
 namespace mimic {
 namespace {
 
-struct Transform {
-  glm::dmat3 linear;
-  glm::dvec3 offset;
-  glm::dvec3 apply(const glm::dvec3& p) const { return linear * p + offset; }
-};
+using testing_faces::FaceTransform;
 
-Transform testTransform() {
-  const glm::dmat4 rot =
-      glm::rotate(glm::dmat4(1.0), glm::radians(20.0), glm::normalize(glm::dvec3(1, 2, 0.5)));
-  const glm::dmat3 scale(glm::dvec3(0.9, 0, 0), glm::dvec3(0, 1.1, 0), glm::dvec3(0, 0, 1));
-  return {glm::dmat3(rot) * scale, glm::dvec3(30.0, -12.0, 55.0)};
+FaceTransform testTransform() {
+  return testing_faces::stretchedRotatedMoved();
 }
 
-TriMesh newFace(const Transform& t, int samplesPerPatch) {
-  TessellationOptions o;
-  o.samplesPerPatch = samplesPerPatch;
-  Expected<MaskMesh> m = tessellateMask(referenceMask(), o);
-  EXPECT_TRUE(m.ok());
-  TriMesh face = m->mesh;
-  for (glm::vec3& p : face.positions) p = glm::vec3(t.apply(glm::dvec3(p)));
-  face.normals.clear();
-  return face;
+TriMesh newFace(const FaceTransform& t, int samplesPerPatch) {
+  return testing_faces::tessellatedFace(t, samplesPerPatch);
 }
 
-Landmarks newLandmarks(const Transform& t) {
-  Landmarks lm;
-  lm.source = "landmarks.json";
-  const WrinkleMask& mask = referenceMask();
-  for (const std::string& id : requiredPointIds()) {
-    lm.ids.push_back(id);
-    lm.positions.push_back(t.apply(pointPosition(mask, *mask.findPoint(id))));
-  }
-  return lm;
+Landmarks newLandmarks(const FaceTransform& t) {
+  return testing_faces::transformedLandmarks(t);
 }
 
+// The middle sample of wrinklePolyline (8 samples a segment) and its (u, v).
 glm::dvec3 wrinkleMid(const WrinkleMask& mask, const std::string& id) {
   const std::vector<glm::dvec3> line = wrinklePolyline(mask, *mask.findWrinkle(id));
   return line[line.size() / 2];
 }
+glm::dvec2 wrinkleMidUv(const Wrinkle& w) {
+  const glm::dvec2 a = wrinkleStartUv(w), b = wrinkleEndUv(w);
+  const size_t samples = size_t(8 * (w.to - w.from) + 1);
+  return a + (b - a) * (double(samples / 2) / double(samples - 1));
+}
 
-void checkTransfer(const Transform& t, int samplesPerPatch) {
-  const TriMesh face = newFace(t, samplesPerPatch);
-  const Landmarks lm = newLandmarks(t);
+// `expectedAt` maps a point of the reference mask surface, given by its (u, v), to where it
+// lies on the new face.
+template <class ExpectedAt>
+void checkTransfer(const TriMesh& face, const Landmarks& lm, const FaceTransform& t,
+                   const std::string& what, ExpectedAt expectedAt) {
   Expected<TransferResult> r = transferMask(referenceMask(), face, lm);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const TransferReport& rep = r->report;
-  std::cout << "samplesPerPatch " << samplesPerPatch << " (" << face.vertexCount()
-            << " vertices): max landmark residual " << rep.maxLandmarkResidual
-            << " mm, wrinkle distance mean " << rep.meanWrinkleDistance << " max "
-            << rep.maxWrinkleDistance << " mm, ray fraction " << rep.rayFraction << ", iterations "
-            << rep.relaxation.iterations << ", energy " << rep.relaxation.initialEnergy << " -> "
-            << rep.relaxation.finalEnergy << ", " << rep.seconds << " s\n";
+  std::cout << what << " (" << face.vertexCount() << " vertices): max landmark residual "
+            << rep.maxLandmarkResidual << " mm, wrinkle distance mean " << rep.meanWrinkleDistance
+            << " max " << rep.maxWrinkleDistance << " mm, ray fraction " << rep.rayFraction
+            << ", iterations " << rep.relaxation.iterations << ", energy "
+            << rep.relaxation.initialEnergy << " -> " << rep.relaxation.finalEnergy << ", "
+            << rep.seconds << " s\n";
   EXPECT_TRUE(rep.relaxation.converged) << rep.relaxation.reason;
   EXPECT_LE(rep.relaxation.finalEnergy, rep.relaxation.initialEnergy);
   EXPECT_EQ(rep.landmarks.size(), lm.size());
@@ -93,9 +82,16 @@ void checkTransfer(const Transform& t, int samplesPerPatch) {
   EXPECT_LT(glm::length(bottom - corner), glm::length(bottom - wing));
   // And each transferred wrinkle sits where the same wrinkle of the transformed reference does.
   for (const char* id : {"forehead_1", "nasolabial_l", "nasolabial_r"}) {
-    const glm::dvec3 expected = t.apply(wrinkleMid(referenceMask(), id));
+    const glm::dvec3 expected = expectedAt(wrinkleMidUv(*referenceMask().findWrinkle(id)));
     EXPECT_LT(glm::length(wrinkleMid(r->mask, id) - expected), 4.0) << id;
   }
+}
+
+void checkTransfer(const FaceTransform& t, int samplesPerPatch) {
+  checkTransfer(newFace(t, samplesPerPatch), newLandmarks(t), t,
+                "samplesPerPatch " + std::to_string(samplesPerPatch), [&](const glm::dvec2& uv) {
+                  return t.apply(referenceMask().surface().position(uv.x, uv.y));
+                });
 }
 
 TEST(TransferMask, OntoAStretchedRotatedMovedCopy) {
@@ -106,8 +102,133 @@ TEST(TransferMask, OntoADifferentlyTriangulatedCopy) {
   checkTransfer(testTransform(), 5);
 }
 
+TEST(TransferMask, OntoAnIrregularSwollenBroadFace) {
+  // ~13,000 vertices: another density, jittered samples, random diagonals, swollen cheeks.
+  const FaceTransform t = testing_faces::broadTurned();
+  const testing_faces::IrregularFaceOptions o;
+  checkTransfer(testing_faces::irregularFace(t, o), testing_faces::irregularFaceLandmarks(t, o), t,
+                "irregular swollen broad face", [&](const glm::dvec2& uv) {
+                  return t.apply(testing_faces::swollenPoint(referenceMask(), o, uv.x, uv.y));
+                });
+}
+
+TEST(TransferMask, RerunWithUnchangedLandmarksIsAtRestAtOnce) {
+  const FaceTransform t = testTransform();
+  const TriMesh face = newFace(t, 2);
+  const Landmarks lm = newLandmarks(t);
+  Expected<TransferResult> first = transferMask(referenceMask(), face, lm);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  EXPECT_GT(first->report.firstPassIterations, 100);
+  EXPECT_LT(first->report.maxChartResidual, TransferOptions{}.correctionTolerance);
+  // Through the file format, as `mimic transfer --scene` does.
+  Expected<TransferState> state =
+      parseTransferState(serializeTransferState(first->state), "state.json");
+  ASSERT_TRUE(state.ok()) << state.error().message;
+  Expected<TransferResult> again = transferMask(referenceMask(), face, lm, {}, &*state);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_TRUE(again->report.restarted);
+  EXPECT_EQ(again->report.relaxation.iterations, 0);
+  EXPECT_EQ(again->report.correctionPasses, 0);
+  double moved = 0.0;
+  for (size_t k = 0; k < first->mask.grid.points.size(); ++k)
+    moved = std::max(moved, glm::length(again->mask.grid.points[k] - first->mask.grid.points[k]));
+  EXPECT_LT(moved, 1e-9);
+  EXPECT_NEAR(again->report.maxLandmarkResidual, first->report.maxLandmarkResidual, 1e-9);
+}
+
+TEST(TransferMask, RerunWithAMovedLandmarkMovesItsPoint) {
+  const FaceTransform t = testTransform();
+  const TriMesh face = newFace(t, 2);
+  Landmarks lm = newLandmarks(t);
+  Expected<TransferResult> first = transferMask(referenceMask(), face, lm);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  // Slide mouth_corner_l 4 mm along the face toward the subject's left (u), on the surface.
+  const WrinkleMask& ref = referenceMask();
+  const glm::dvec2 uv = ref.findPoint("mouth_corner_l")->uv;
+  const glm::dvec3 du = ref.surface().evaluate(uv.x, uv.y).du;
+  const double step = 4.0 / glm::length(t.linear * du);
+  glm::dvec3 moved(0.0);
+  for (size_t i = 0; i < lm.size(); ++i)
+    if (lm.ids[i] == "mouth_corner_l")
+      lm.positions[i] = moved = t.apply(ref.surface().position(uv.x + step, uv.y));
+  const glm::dvec3 before = pointPosition(first->mask, *first->mask.findPoint("mouth_corner_l"));
+  EXPECT_GT(glm::length(before - moved), 3.0);
+  Expected<TransferResult> again = transferMask(ref, face, lm, {}, &first->state);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  const glm::dvec3 after = pointPosition(again->mask, *again->mask.findPoint("mouth_corner_l"));
+  EXPECT_LT(glm::length(after - moved), 0.5);
+  EXPECT_GT(again->report.relaxation.iterations, 0);
+  EXPECT_LT(again->report.maxLandmarkResidual, 1.0);
+  // Far from the moved point the mask stays put: the forehead does not follow the mouth.
+  const glm::dvec3 brow0 = wrinkleMid(first->mask, "forehead_1");
+  EXPECT_LT(glm::length(wrinkleMid(again->mask, "forehead_1") - brow0), 0.3);
+  std::cout << "rerun after moving mouth_corner_l: " << again->report.relaxation.iterations
+            << " iterations (first run " << first->report.relaxation.iterations << ")\n";
+}
+
+TEST(TransferMask, StateFromAnotherMaskIsRefused) {
+  const FaceTransform t = testTransform();
+  TransferState st;
+  st.faceChart = *makeCylinderChart({{0, 0, 0}, {0, 1, 0}, 80.0}, {0, 0, 1});
+  st.nodes.assign(10, glm::dvec2(0.0));
+  Expected<TransferResult> r =
+      transferMask(referenceMask(), newFace(t, 2), newLandmarks(t), {}, &st);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("10 nodes"), std::string::npos) << r.error().message;
+  EXPECT_FALSE(
+      parseTransferState("{\"format\": \"mimic-transfer-state\", \"version\": 2}", "s.json"));
+  Expected<TransferState> bad = parseTransferState(
+      R"({"format": "mimic-transfer-state", "version": 1, "chart": {"origin": [0, 0, 0],
+          "axis": [0, 1, 0], "radius": 80, "front": [0, 0, 1]}, "nodes": [[0, "x"]],
+          "corrections": {}})",
+      "s.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("/nodes/0"), std::string::npos) << bad.error().message;
+}
+
+TEST(TransferMask, SwappedLeftAndRightAreRefused) {
+  const FaceTransform t = testTransform();
+  Landmarks lm = newLandmarks(t);
+  for (std::string& id : lm.ids) {
+    if (id.size() > 2 && id.compare(id.size() - 2, 2, "_l") == 0)
+      id.back() = 'r';
+    else if (id.size() > 2 && id.compare(id.size() - 2, 2, "_r") == 0)
+      id.back() = 'l';
+  }
+  Expected<TransferResult> r = transferMask(referenceMask(), newFace(t, 2), lm);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("left and right are swapped"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(TransferMask, LandmarksOnAPlaneOrABallAreNotAFace) {
+  // A plane through the landmarks, and a head-sized ball: the landmarks lie on the surface,
+  // every earlier check passes, and a mask would be "transferred" without this one.
+  Expected<TransferResult> flat = transferMask(referenceMask(), testing_faces::planeMesh(90.0),
+                                               testing_faces::landmarksOnPlane(90.0));
+  ASSERT_FALSE(flat.ok());
+  EXPECT_NE(flat.error().message.find("not a face: nose_tip does not stand out"), std::string::npos)
+      << flat.error().message;
+  const glm::dvec3 centre(0.0, -20.0, 40.0);
+  Expected<TransferResult> ball =
+      transferMask(referenceMask(), testing_faces::sphereMesh(centre, 80.0),
+                   testing_faces::landmarksOnSphere(centre, 80.0));
+  ASSERT_FALSE(ball.ok());
+  EXPECT_NE(ball.error().message.find("not a face: nose_tip stands "), std::string::npos)
+      << ball.error().message;
+  // The test passes the reference itself (0.36 of the eyes' width).
+  TransferOptions loose;
+  loose.minNoseProminence = 0.36;
+  EXPECT_TRUE(transferMask(referenceMask(), newFace({}, 2), newLandmarks({}), loose).ok());
+  loose.minNoseProminence = 0.37;
+  Expected<TransferResult> strict =
+      transferMask(referenceMask(), newFace({}, 2), newLandmarks({}), loose);
+  ASSERT_FALSE(strict.ok());
+  EXPECT_NE(strict.error().message.find("not a face"), std::string::npos);
+}
+
 TEST(TransferMask, MissingLandmarksAreListed) {
-  const Transform t = testTransform();
+  const FaceTransform t = testTransform();
   Landmarks lm = newLandmarks(t);
   for (size_t i = 0; i < lm.size(); ++i)
     if (lm.ids[i] == "chin") {
@@ -121,7 +242,7 @@ TEST(TransferMask, MissingLandmarksAreListed) {
 }
 
 TEST(TransferMask, LandmarkOffTheSurfaceIsNamed) {
-  const Transform t = testTransform();
+  const FaceTransform t = testTransform();
   Landmarks lm = newLandmarks(t);
   for (size_t i = 0; i < lm.size(); ++i)
     if (lm.ids[i] == "nose_tip") lm.positions[i] += 50.0 * glm::normalize(t.linear[2]);
@@ -133,7 +254,7 @@ TEST(TransferMask, LandmarkOffTheSurfaceIsNamed) {
 }
 
 TEST(TransferMask, DegenerateLandmarksAreErrors) {
-  const Transform t = testTransform();
+  const FaceTransform t = testTransform();
   Landmarks lm = newLandmarks(t);
   for (glm::dvec3& p : lm.positions) p = lm.positions[0];
   Expected<TransferResult> r = transferMask(referenceMask(), newFace(t, 2), lm);

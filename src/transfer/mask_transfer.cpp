@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 
 #include <glm/geometric.hpp>
 
 #include "mimic/geometry/bvh.h"
 #include "mimic/geometry/cylindrical_flattening.h"
+#include "mimic/util/json_reader.h"
 
 namespace mimic {
 
@@ -37,9 +39,52 @@ Expected<FaceFrame> faceFrame(const glm::dvec3 eyes[4], const glm::dvec3& noseTi
   glm::dvec3 front = noseTip - eyeMid;
   front -= glm::dot(front, f.up) * f.up;
   if (!(glm::length(front) > 1e-6 * glm::length(up)))
-    return Error{what + ": the nose tip does not stand out of the eyes' plane along the face"};
+    return Error{what +
+                 ": not a face: nose_tip does not stand out in front of the eyes (it lies "
+                 "in the plane of the eye corners and chin -> forehead_top)"};
   f.front = glm::normalize(front);
+  // up ^ front points to the subject's left (+X for +Y up, +Z front). Swapped _l/_r ids would
+  // transfer a mirrored mask, which no later step can detect.
+  if (glm::dot(eyes[0] - eyes[3], glm::cross(f.up, f.front)) <= 0.0)
+    return Error{what +
+                 ": left and right are swapped: eye_outer_l must be on the subject's left of "
+                 "eye_outer_r (seen from the front, chin below, forehead_top above)"};
   return f;
+}
+
+// Height of the nose tip in front of the mean of the inner eye corners and the mouth corners,
+// along the normal of the plane spanned by the eye line and the face's up: a local protrusion,
+// which a ball's curvature does not fake as an average over the whole face would.
+double noseProminence(const Landmarks& lm, const FaceFrame& frame) {
+  const glm::dvec3 eyeLine = *lm.find("eye_outer_l") - *lm.find("eye_outer_r");
+  glm::dvec3 n = glm::cross(eyeLine, frame.up);
+  if (!(glm::length(n) > 0.0)) return 0.0;
+  n = glm::normalize(n);
+  const glm::dvec3 mean = 0.25 * (*lm.find("eye_inner_l") + *lm.find("eye_inner_r") +
+                                  *lm.find("mouth_corner_l") + *lm.find("mouth_corner_r"));
+  return glm::dot(*lm.find("nose_tip") - mean, n);
+}
+
+Status checkState(const TransferState& st, const ControlGrid& grid) {
+  const Cylinder& c = st.faceChart.cylinder;
+  if (Status s = checkCylinder(c, "previous transfer state: face cylinder"); !s) return s;
+  if (std::abs(glm::length(st.faceChart.front) - 1.0) > 1e-6 ||
+      std::abs(glm::dot(st.faceChart.front, glm::normalize(c.axis))) > 1e-6)
+    return Error{
+        "previous transfer state: the chart's front must be a unit vector orthogonal "
+        "to the axis"};
+  if (st.nodes.size() != grid.points.size())
+    return Error{"previous transfer state: " + std::to_string(st.nodes.size()) +
+                 " nodes, the mask has " + std::to_string(grid.points.size()) +
+                 " control points (a state from another mask?)"};
+  for (const glm::dvec2& n : st.nodes)
+    if (!std::isfinite(n.x) || !std::isfinite(n.y))
+      return Error{"previous transfer state: a node is not finite"};
+  for (const TargetCorrection& k : st.corrections)
+    if (!std::isfinite(k.offset.x) || !std::isfinite(k.offset.y) || !std::isfinite(k.landmark.x) ||
+        !std::isfinite(k.landmark.y))
+      return Error{"previous transfer state: /corrections/" + k.id + ": not finite"};
+  return Status::success();
 }
 
 Expected<CylinderChart> fitChart(const std::vector<glm::dvec3>& points, const FaceFrame& frame,
@@ -75,6 +120,12 @@ glm::dvec3 radialDirection(const CylinderChart& chart, const glm::dvec3& p) {
 
 }  // namespace
 
+const TargetCorrection* TransferState::findCorrection(const std::string& id) const {
+  for (const TargetCorrection& k : corrections)
+    if (k.id == id) return &k;
+  return nullptr;
+}
+
 bool TransferOptions::validate(std::string* error) const {
   if (!cylinder.validate(error)) return false;
   if (!relaxation.validate(error)) return false;
@@ -87,6 +138,14 @@ bool TransferOptions::validate(std::string* error) const {
     if (error) *error = "targetCorrections must be in [0, 100]";
     return false;
   }
+  if (!(correctionTolerance >= 0.0) || !std::isfinite(correctionTolerance)) {
+    if (error) *error = "correctionTolerance must be finite and >= 0";
+    return false;
+  }
+  if (!(minNoseProminence >= 0.0) || !std::isfinite(minNoseProminence)) {
+    if (error) *error = "minNoseProminence must be finite and >= 0";
+    return false;
+  }
   if (!(maxLandmarkDistance > 0.0) || !std::isfinite(maxLandmarkDistance)) {
     if (error) *error = "maxLandmarkDistance must be finite and > 0";
     return false;
@@ -95,7 +154,8 @@ bool TransferOptions::validate(std::string* error) const {
 }
 
 Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMesh& face,
-                                      const Landmarks& landmarks, const TransferOptions& options) {
+                                      const Landmarks& landmarks, const TransferOptions& options,
+                                      const TransferState* previous) {
   const auto start = std::chrono::steady_clock::now();
   std::string why;
   if (!options.validate(&why)) return Error{"transfer options: " + why};
@@ -104,6 +164,8 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
   meshCheck.requireManifold = false;
   if (Status s = checkMesh(face, meshCheck); !s) return withContext(s.error(), "face");
   if (Status s = checkLandmarks(landmarks); !s) return s.error();
+  if (previous)
+    if (Status s = checkState(*previous, reference.grid); !s) return s.error();
   Expected<TriangleBvh> bvh = TriangleBvh::build(face);
   if (!bvh) return withContext(bvh.error(), "face");
 
@@ -133,6 +195,17 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
       faceFrame(faceEyes, *landmarks.find("nose_tip"), *landmarks.find("chin"),
                 *landmarks.find("forehead_top"), landmarks.source);
   if (!faceFrm) return faceFrm.error();
+  // A face's nose stands out in front of its eyes and mouth by about a third of the eyes' width
+  // (the reference mask: 0.36); landmarks placed on a plane, a box side or a ball do not.
+  const double eyeWidth =
+      glm::length(*landmarks.find("eye_outer_l") - *landmarks.find("eye_outer_r"));
+  const double prominence = noseProminence(landmarks, *faceFrm);
+  if (prominence < options.minNoseProminence * eyeWidth)
+    return Error{landmarks.source + ": not a face: nose_tip stands " + mm(prominence) +
+                 " mm in front of the inner eye corners and mouth corners (at least " +
+                 mm(options.minNoseProminence * eyeWidth) + " mm, " +
+                 mm(100.0 * options.minNoseProminence) +
+                 " % of the outer eye corners' distance, expected)"};
 
   Expected<MaskMesh> refMesh = tessellateMask(reference, options.tessellation);
   if (!refMesh) return refMesh.error();
@@ -143,9 +216,13 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
   Expected<CylinderChart> refChart =
       fitChart(refPoints, *refFrame, options.cylinder, "reference mask", &report.referenceCylinder);
   if (!refChart) return refChart.error();
+  // A rerun keeps the face's chart, so that the stored nodes keep their meaning.
   Expected<CylinderChart> faceChart =
-      fitChart(facePoints, *faceFrm, options.cylinder, "face", &report.faceCylinder);
+      previous ? Expected<CylinderChart>(previous->faceChart)
+               : fitChart(facePoints, *faceFrm, options.cylinder, "face", &report.faceCylinder);
   if (!faceChart) return faceChart.error();
+  report.faceCylinder = faceChart->cylinder;
+  report.restarted = previous != nullptr;
 
   // 3. The grid spring mesh, plus one node per characteristic point with a landmark.
   const ControlGrid& grid = reference.grid;
@@ -160,6 +237,7 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
   SpringMesh springs = springMeshFromGrid(rest, nu, nv);
   std::vector<FixedNode> fixed;
   std::vector<std::string> fixedIds;
+  std::vector<glm::dvec2> landmarkChart;  // per fixed node: its landmark's (s, h)
   for (const CharacteristicPoint& cp : reference.points) {
     const glm::dvec3* target = landmarks.find(cp.id);
     if (!target) continue;
@@ -175,14 +253,30 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
         springs.springs.push_back({node, g});
         springs.restLengths.push_back(glm::length(rest[g] - rest[node]));
       }
-    fixed.push_back({node, {t.s, t.h}});
+    glm::dvec2 pin(t.s, t.h);
+    landmarkChart.push_back(pin);
+    if (previous)
+      if (const TargetCorrection* k = previous->findCorrection(cp.id)) pin += k->offset;
+    fixed.push_back({node, pin});
     fixedIds.push_back(cp.id);
   }
   springs.nodeCount = rest.size();
   RelaxationState state{initialGuess(rest, fixed), {}};
+  if (previous) {
+    // From the stored nodes, with the stored pins moved to the new ones and the rest of the
+    // grid following by the same interpolation as from scratch: a moved landmark drags its
+    // neighbourhood along instead of ringing through the lightly damped grid.
+    std::copy(previous->nodes.begin(), previous->nodes.end(), state.positions.begin());
+    for (size_t f = 0; f < fixed.size(); ++f) {
+      const TargetCorrection* k = previous->findCorrection(fixedIds[f]);
+      state.positions[fixed[f].node] = k ? k->landmark + k->offset : fixed[f].target;
+    }
+    state.positions = initialGuess(state.positions, fixed);
+  }
   Expected<RelaxationSummary> relax = relaxSprings(springs, fixed, state, options.relaxation);
   if (!relax) return withContext(relax.error(), "mask relaxation");
   report.relaxation = *relax;
+  report.firstPassIterations = relax->iterations;
 
   // 4. Back onto the face. The surface passes through the characteristic points' (u, v) only
   // approximately where the grid was pinned, so the targets are corrected by the residual
@@ -216,14 +310,24 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
       }
   };
   project();
-  const double initialEnergy = report.relaxation.initialEnergy;
-  for (int pass = 0; pass < options.targetCorrections; ++pass) {
+  // (s, h) of each transferred characteristic point minus its landmark's.
+  std::vector<glm::dvec2> residual(fixed.size());
+  auto measure = [&] {
+    report.maxChartResidual = 0.0;
     for (size_t f = 0; f < fixed.size(); ++f) {
       const CylinderCoordinates got =
           flattenPoint(*faceChart, pointPosition(result.mask, *result.mask.findPoint(fixedIds[f])));
-      const CylinderCoordinates want = flattenPoint(*faceChart, *landmarks.find(fixedIds[f]));
-      fixed[f].target += glm::dvec2(want.s - got.s, want.h - got.h);
+      residual[f] = glm::dvec2(got.s, got.h) - landmarkChart[f];
+      report.maxChartResidual = std::max(report.maxChartResidual, glm::length(residual[f]));
     }
+  };
+  measure();
+  const double initialEnergy = report.relaxation.initialEnergy;
+  for (int pass = 0;
+       pass < options.targetCorrections && report.maxChartResidual > options.correctionTolerance;
+       ++pass) {
+    for (size_t f = 0; f < fixed.size(); ++f) fixed[f].target -= residual[f];
+    ++report.correctionPasses;
     relax = relaxSprings(springs, fixed, state, options.relaxation);
     if (!relax) return withContext(relax.error(), "mask relaxation");
     report.relaxation.iterations += relax->iterations;
@@ -231,7 +335,14 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
     report.relaxation.converged = relax->converged;
     report.relaxation.reason = relax->reason;
     project();
+    measure();
   }
+  result.state.faceChart = *faceChart;
+  result.state.nodes.assign(state.positions.begin(),
+                            state.positions.begin() + long(grid.points.size()));
+  for (size_t f = 0; f < fixed.size(); ++f)
+    result.state.corrections.push_back(
+        {fixedIds[f], fixed[f].target - landmarkChart[f], landmarkChart[f]});
   report.relaxation.initialEnergy = initialEnergy;
   const size_t interior = report.projectedByRay + report.projectedByFallback;
   report.rayFraction = interior ? double(report.projectedByRay) / double(interior) : 0.0;
@@ -257,6 +368,85 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
   report.meanWrinkleDistance = count ? sum / double(count) : 0.0;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+namespace {
+using Json = JsonReader::Json;
+Json vec(const glm::dvec3& v) {
+  return {v.x, v.y, v.z};
+}
+Json vec(const glm::dvec2& v) {
+  return {v.x, v.y};
+}
+constexpr const char* kStateFormat = "mimic-transfer-state";
+}  // namespace
+
+std::string serializeTransferState(const TransferState& state) {
+  Json root;
+  root["format"] = kStateFormat;
+  root["version"] = 1;
+  const Cylinder& c = state.faceChart.cylinder;
+  root["chart"] = {{"origin", vec(c.origin)},
+                   {"axis", vec(c.axis)},
+                   {"radius", c.radius},
+                   {"front", vec(state.faceChart.front)}};
+  Json nodes = Json::array();
+  for (const glm::dvec2& n : state.nodes) nodes.push_back(vec(n));
+  root["nodes"] = std::move(nodes);
+  Json corr = Json::object();
+  for (const TargetCorrection& k : state.corrections)
+    corr[k.id] = {{"offset", vec(k.offset)}, {"landmark", vec(k.landmark)}};
+  root["corrections"] = std::move(corr);
+  return root.dump() + "\n";  // nlohmann writes the shortest round-tripping doubles
+}
+
+Expected<TransferState> parseTransferState(const std::string& text, const std::string& sourceName) {
+  JsonReader r(sourceName);
+  Expected<Json> parsed = r.parse(text);
+  if (!parsed) return parsed.error();
+  const Json& root = *parsed;
+  if (!root.is_object()) return Error{sourceName + ": must be a JSON object"};
+  if (r.string(root, "", "format", "") != kStateFormat || r.integer(root, "", "version", 0) != 1)
+    return Error{sourceName + ": not a " + kStateFormat + " version 1 file"};
+  TransferState st;
+  if (const Json* chart = r.object(root, "", "chart")) {
+    double o[3] = {0, 0, 0}, a[3] = {0, 1, 0}, f[3] = {0, 0, 1};
+    if (const Json* v = r.array(*chart, "/chart", "origin")) r.vector(*v, "/chart/origin", 3, o);
+    if (const Json* v = r.array(*chart, "/chart", "axis")) r.vector(*v, "/chart/axis", 3, a);
+    if (const Json* v = r.array(*chart, "/chart", "front")) r.vector(*v, "/chart/front", 3, f);
+    st.faceChart.cylinder = {
+        {o[0], o[1], o[2]}, {a[0], a[1], a[2]}, r.number(*chart, "/chart", "radius", 1.0)};
+    st.faceChart.front = {f[0], f[1], f[2]};
+    st.faceChart.side = glm::cross(st.faceChart.cylinder.axis, st.faceChart.front);
+  }
+  if (const Json* nodes = r.array(root, "", "nodes"))
+    for (size_t i = 0; i < nodes->size(); ++i) {
+      double v[2] = {0, 0};
+      r.vector((*nodes)[i], JsonReader::path("/nodes", i), 2, v);
+      st.nodes.emplace_back(v[0], v[1]);
+    }
+  if (const Json* corr = r.object(root, "", "corrections"))
+    for (auto it = corr->begin(); it != corr->end(); ++it) {
+      const std::string at = JsonReader::path("/corrections", it.key());
+      if (!it.value().is_object()) {
+        r.fail(at, "must be an object {\"offset\": [ds, dh], \"landmark\": [s, h]}");
+        continue;
+      }
+      double off[2] = {0, 0}, lm[2] = {0, 0};
+      if (const Json* v = r.array(it.value(), at, "offset"))
+        r.vector(*v, JsonReader::path(at, "offset"), 2, off);
+      if (const Json* v = r.array(it.value(), at, "landmark"))
+        r.vector(*v, JsonReader::path(at, "landmark"), 2, lm);
+      st.corrections.push_back({it.key(), {off[0], off[1]}, {lm[0], lm[1]}});
+    }
+  if (!r.ok()) return r.summary();
+  const Cylinder& c = st.faceChart.cylinder;
+  if (Status s = checkCylinder(c, sourceName + ": /chart"); !s) return s.error();
+  if (std::abs(glm::length(c.axis) - 1.0) > 1e-9 ||
+      std::abs(glm::length(st.faceChart.front) - 1.0) > 1e-9 ||
+      std::abs(glm::dot(c.axis, st.faceChart.front)) > 1e-9)
+    return Error{sourceName + ": /chart: axis and front must be orthogonal unit vectors"};
+  return st;
 }
 
 }  // namespace mimic
