@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 
@@ -110,6 +111,39 @@ TEST(TransferMask, OntoAnIrregularSwollenBroadFace) {
                 "irregular swollen broad face", [&](const glm::dvec2& uv) {
                   return t.apply(testing_faces::swollenPoint(referenceMask(), o, uv.x, uv.y));
                 });
+}
+
+TEST(TransferMask, OntoAFaceWithOpenEyes) {
+  // Scans often leave the eyes open: holes whose rims carry the eye-corner landmarks. Rays
+  // through a hole miss; the mask must span it without pulling the corners off their landmarks.
+  const FaceTransform t = testTransform();
+  TriMesh face = newFace(t, 3);
+  const Landmarks lm = newLandmarks(t);
+  std::vector<std::array<uint32_t, 3>> kept;
+  for (const auto& tri : face.triangles) {
+    bool inEye = false;
+    for (const char* side : {"_l", "_r"}) {
+      const glm::dvec3 a = *lm.find(std::string("eye_inner") + side);
+      const glm::dvec3 b = *lm.find(std::string("eye_outer") + side);
+      const glm::dvec3 c = glm::dvec3(face.positions[tri[0]]);
+      // Inside the ellipse with foci near the corners: the eye opening.
+      inEye |= glm::length(c - a) + glm::length(c - b) < 0.97 * glm::length(b - a) + 6.0;
+    }
+    if (!inEye) kept.push_back(tri);
+  }
+  ASSERT_LT(kept.size(), face.triangles.size() - 50);
+  face.triangles = kept;
+  Expected<TransferResult> r = transferMask(referenceMask(), face, lm);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_GT(r->report.projectedByFallback, r->report.projectedByRay / 50);  // the holes' share
+  EXPECT_LT(r->report.maxChartResidual, TransferOptions{}.correctionTolerance);
+  // On the rims the mask spans the hole where the face curved into the eye: the corners sit
+  // up to ~2.4 mm off in depth (their (s, h) are within the tolerance above); the rest as
+  // without holes.
+  for (const LandmarkResidual& l : r->report.landmarks)
+    EXPECT_LT(l.distance, l.id.rfind("eye_", 0) == 0 ? 3.0 : 0.5) << l.id;
+  std::cout << "open eyes: " << r->report.projectedByFallback << " control points filled, max "
+            << "landmark residual " << r->report.maxLandmarkResidual << " mm\n";
 }
 
 TEST(TransferMask, RerunWithUnchangedLandmarksIsAtRestAtOnce) {

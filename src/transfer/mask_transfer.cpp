@@ -284,8 +284,53 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
   // on the targets, options.targetCorrections times).
   result.mask = reference;
   const double r = faceChart->cylinder.radius;
+  // Where a ray misses (a hole such as a scan's open eyes, or past the face's border) the
+  // control point keeps its (s, h) and takes the radial offset interpolated from its
+  // neighbours (a discrete harmonic fill over the grid), so that the mask spans the hole. The
+  // closest point of the surface would snap it onto the hole's rim, folding the grid there and
+  // pinning the points nearby: the target corrections could then not move them.
+  std::vector<double> radial(grid.points.size(), 0.0);
+  std::vector<size_t> missed;
+  auto fillMissed = [&] {
+    if (missed.empty()) return;
+    std::vector<char> isMissed(grid.points.size(), 0);
+    for (size_t k : missed) isMissed[k] = 1;
+    double mean = 0.0;
+    size_t hits = 0;
+    for (int j = 1; j + 1 < nv; ++j)
+      for (int i = 1; i + 1 < nu; ++i) {
+        const size_t k = size_t(i) + size_t(nu) * size_t(j);
+        if (!isMissed[k]) mean += radial[k], ++hits;
+      }
+    for (size_t k : missed) radial[k] = hits ? mean / double(hits) : 0.0;
+    // Gauss-Seidel on the interior 8-neighbourhood until the offsets settle to 1 um.
+    for (int sweep = 0; sweep < 10000; ++sweep) {
+      double change = 0.0;
+      for (size_t k : missed) {
+        const int i = int(k % size_t(nu)), j = int(k / size_t(nu));
+        double sum = 0.0;
+        int count = 0;
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int a = i + di, b = j + dj;
+            if ((di == 0 && dj == 0) || a < 1 || b < 1 || a > nu - 2 || b > nv - 2) continue;
+            sum += radial[size_t(a) + size_t(nu) * size_t(b)];
+            ++count;
+          }
+        const double v = count ? sum / count : radial[k];
+        change = std::max(change, std::abs(v - radial[k]));
+        radial[k] = v;
+      }
+      if (change < 1e-3) break;
+    }
+    for (size_t k : missed) {
+      const glm::dvec2 sh = state.positions[k];
+      result.mask.grid.points[k] = unflattenPoint(*faceChart, {sh.x, sh.y, radial[k]});
+    }
+  };
   auto project = [&] {
     report.projectedByRay = report.projectedByFallback = report.extrapolated = 0;
+    missed.clear();
     for (int j = 0; j < nv; ++j)
       for (int i = 0; i < nu; ++i) {
         const size_t k = size_t(i) + size_t(nu) * size_t(j);
@@ -302,12 +347,14 @@ Expected<TransferResult> transferMask(const WrinkleMask& reference, const TriMes
         const std::optional<RayHit> hit = bvh->intersect(onCylinder, dir, -0.9 * r, 2.0 * r);
         if (hit) {
           result.mask.grid.points[k] = hit->point;
+          radial[k] = hit->t;
           ++report.projectedByRay;
         } else {
-          result.mask.grid.points[k] = bvh->closestPoint(onCylinder).point;
+          missed.push_back(k);
           ++report.projectedByFallback;
         }
       }
+    fillMissed();
   };
   project();
   // (s, h) of each transferred characteristic point minus its landmark's.

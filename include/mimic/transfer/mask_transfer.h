@@ -18,13 +18,14 @@
 //     and the grid is relaxed (spring_relaxation.h) from an inverse-distance-weighted guess.
 //  4. Projection: each relaxed interior control point is unflattened onto the new cylinder and
 //     a ray along the cylinder's radial direction, cast both ways, meets the face (BVH). Where
-//     it misses (holes, the face's border), the closest point of the surface is taken instead
-//     and counted as a fallback. Outer-ring control points, which only shape the border tangents
-//     and usually lie beyond the face, are extrapolated: placed at the reference's radial offset
-//     from the new cylinder. Because the spline surface passes through a characteristic
-//     point's (u, v) only approximately where its four control points were pinned, the pinned
-//     targets are then shifted by the residual measured in the new chart and the relaxation is
-//     restarted from its state, targetCorrections times.
+//     it misses (holes such as a scan's open eyes, the face's border), the point keeps its
+//     (s, h) and takes the radial offset interpolated from its neighbours (a harmonic fill),
+//     so the mask spans the hole; counted as a fallback. Outer-ring control points, which only
+//     shape the border tangents and usually lie beyond the face, are extrapolated: placed at the
+//     reference's radial offset from the new cylinder. Because the spline surface passes through a
+//     characteristic point's (u, v) only approximately where its four control points were pinned,
+//     the pinned targets are then shifted by the residual measured in the new chart and the
+//     relaxation is restarted from its state, targetCorrections times.
 //
 //     The corrections stop once every characteristic point is within correctionTolerance of
 //     its landmark in the chart.
@@ -115,6 +116,7 @@ struct TransferReport {
   Cylinder referenceCylinder, faceCylinder;
   std::vector<LandmarkResidual> landmarks;
   double maxLandmarkResidual = 0.0;
+  // Interior control points placed by ray, by the fill where the ray missed; outer ring.
   size_t projectedByRay = 0, projectedByFallback = 0, extrapolated = 0;
   double rayFraction = 0.0;  // projectedByRay / (interior control points)
   double meanWrinkleDistance = 0.0, maxWrinkleDistance = 0.0;  // mm, wrinkle vertices to face
