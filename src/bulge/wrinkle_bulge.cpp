@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <sstream>
 
@@ -555,10 +554,6 @@ BulgeSummary WrinkleBulge::apply(std::vector<glm::vec3>& positions,
       if (!done && solveOffsets(h, f, excess[hi], false, off)) done = finish(hi, f, off);
       if (!done && solveOffsets(h, f, excess[hi], true, off)) done = finish(hi, f, off);
       if (!done) {
-        std::fprintf(stderr,
-                     "DBG skip %zu wr %u n %u d %.3f amin %.3f L %.4f ex %.4f off %.4f %.4f\n", hi,
-                     sections_[h.section].wrinkle, h.count, f.d, f.alphaMin, length[hi], excess[hi],
-                     off[0].x, off[0].y);
         ++summary.skipped;
         continue;
       }
