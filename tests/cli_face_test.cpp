@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_helpers.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/mask/mask_io.h"
 #include "mimic/mask/mask_tessellation.h"
@@ -16,20 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CmdResult {
-  int code;
-  std::string out;  // stdout and stderr together
-};
-
-CmdResult runMimic(const std::string& args) {
-  const std::string cmd = std::string(MIMIC_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using testing_cli::runMimic;
 
 class CliFace : public ::testing::Test {
  protected:
@@ -49,7 +37,7 @@ TEST_F(CliFace, ExportFaceWritesTheTessellatedMaskInEveryFormat) {
   const MaskMesh expected = *tessellateMask(referenceMask());
   for (const char* ext : {"glb", "gltf", "obj", "ply", "off", "stl"}) {
     const std::string file = path(std::string("face.") + ext);
-    const CmdResult r = runMimic("export-face --out " + file);
+    const testing_cli::CliRun r = runMimic("export-face --out " + file);
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find(std::to_string(expected.mesh.vertexCount()) + " vertices"),
               std::string::npos)
@@ -58,14 +46,15 @@ TEST_F(CliFace, ExportFaceWritesTheTessellatedMaskInEveryFormat) {
     Expected<TriMesh> back = readMesh(file, ro);
     ASSERT_TRUE(back.ok()) << ext << ": " << back.error().message;
     EXPECT_EQ(back->triangleCount(), expected.mesh.triangleCount()) << ext;
-    if (std::string(ext) != "stl")  // STL stores triangle corners, not shared vertices
+    if (std::string(ext) != "stl") {  // STL stores triangle corners, not shared vertices
       EXPECT_EQ(back->vertexCount(), expected.mesh.vertexCount()) << ext;
+    }
   }
 }
 
 TEST_F(CliFace, InfoDescribesMeshesAndMasks) {
   ASSERT_EQ(runMimic("export-face --out " + path("f.glb")).code, 0);
-  CmdResult r = runMimic("info " + path("f.glb") + " --json");
+  testing_cli::CliRun r = runMimic("info " + path("f.glb") + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["kind"], "mesh");
@@ -83,7 +72,7 @@ TEST_F(CliFace, InfoDescribesMeshesAndMasks) {
 }
 
 TEST_F(CliFace, ExportWrinklesGivesPolylinesOnTheMesh) {
-  const CmdResult r = runMimic("export-wrinkles --out " + path("w.json"));
+  const testing_cli::CliRun r = runMimic("export-wrinkles --out " + path("w.json"));
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(path("w.json"));
   const auto j = nlohmann::json::parse(in);
@@ -101,7 +90,8 @@ TEST_F(CliFace, ExportWrinklesGivesPolylinesOnTheMesh) {
 
 TEST_F(CliFace, BadInputGivesExitCodeAndAMessageNamingTheFile) {
   std::ofstream(path("broken.json")) << "{\"format\": \"mimic-wrinkle-mask\", \"version\": 1, ";
-  CmdResult r = runMimic("export-face --mask " + path("broken.json") + " --out " + path("x.glb"));
+  testing_cli::CliRun r =
+      runMimic("export-face --mask " + path("broken.json") + " --out " + path("x.glb"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("broken.json"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(path("x.glb")));

@@ -18,6 +18,8 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_helpers.h"
+
 namespace mimic {
 namespace {
 
@@ -639,27 +641,10 @@ TEST(CylinderEnergyNames, ParseAndPrintRoundTrip) {
 // ---------------------------------------------------------------------------------------------
 // The `mimic fit-cylinder` command.
 
-struct CommandRun {
-  int code = -1;
-  std::string out, err;
-};
+using CommandRun = testing_cli::CliRun;
 
 CommandRun runMimic(const std::string& args) {
-  const std::filesystem::path errFile = std::filesystem::temp_directory_path() /
-                                        ("mimic_fit_cylinder_err_" + std::to_string(getpid()));
-  const std::string cmd = std::string(MIMIC_BINARY) + " " + args + " 2>" + errFile.string();
-  CommandRun run;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return run;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) run.out.append(buf, n);
-  const int status = pclose(pipe);
-  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(errFile);
-  run.err.assign(std::istreambuf_iterator<char>(err), {});
-  std::filesystem::remove(errFile);
-  return run;
+  return testing_cli::runMimicSplit(args);
 }
 
 size_t lineCount(const std::string& s) {

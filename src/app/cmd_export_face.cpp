@@ -1,5 +1,7 @@
 // mimic export-face --out FILE: the default (or a given) face, tessellated into the sprung mesh.
 // mimic export-wrinkles --out FILE.json: its wrinkles as 3D polylines and its points.
+// Both take --mask MASK (a mask file) or --scene SCENE (the face of a scene, e.g. one written by
+// `mimic transfer`: the mask transferred onto a new face, in that face's coordinates).
 #include <iostream>
 #include <memory>
 
@@ -18,13 +20,16 @@ using Json = nlohmann::json;
 struct FaceOpts {
   std::string out;
   std::string mask;
+  std::string scene;
   int density = TessellationOptions{}.samplesPerPatch;
   int refinement = TessellationOptions{}.wrinkleRefinement;
 };
 
 void addFaceOptions(CLI::App* sub, FaceOpts& o) {
   sub->add_option("--out,-o", o.out, "output file")->required();
-  sub->add_option("--mask", o.mask, "wrinkle mask JSON (default: the built-in reference mask)");
+  CLI::Option* mask =
+      sub->add_option("--mask", o.mask, "wrinkle mask JSON (default: the built-in reference mask)");
+  sub->add_option("--scene", o.scene, "the face of this scene (.mimic)")->excludes(mask);
   sub->add_option("--density", o.density, "mesh samples per spline patch")
       ->check(CLI::Range(1, 64));
   sub->add_option("--refinement", o.refinement, "extra density factor around wrinkle lines")
@@ -32,7 +37,14 @@ void addFaceOptions(CLI::App* sub, FaceOpts& o) {
 }
 
 Expected<MaskMesh> buildFace(const FaceOpts& o) {
-  Expected<WrinkleMask> mask = loadMaskOrDefault(o.mask);
+  Expected<WrinkleMask> mask = Error{};
+  if (!o.scene.empty()) {
+    Expected<SceneFaceSource> src = loadSceneFace(o.scene);
+    if (!src) return src.error();
+    mask = std::move(src->mask);
+  } else {
+    mask = loadMaskOrDefault(o.mask);
+  }
   if (!mask) return mask.error();
   TessellationOptions t;
   t.samplesPerPatch = o.density;
@@ -65,7 +77,7 @@ int runExportFace(const FaceOpts& o) {
   if (Expected<MeshFormat> f = meshFormatFromPath(o.out); !f)
     return fail("export-face", f.error().message);
   MeshWriteOptions w;
-  w.name = "mimic_default_face";
+  w.name = o.scene.empty() && o.mask.empty() ? "mimic_default_face" : "mimic_face";
   if (Status st = writeMesh(o.out, mm->mesh, w); !st)
     return fail("export-face", st.error().message);
   const Aabb box = boundingBox(mm->mesh.positions);
@@ -92,7 +104,8 @@ void addExportFaceCommand(CLI::App& app, CommandList& commands) {
   auto face = std::make_shared<FaceOpts>();
   CLI::App* sub = app.add_subcommand(
       "export-face",
-      "Write the default face (the tessellated reference mask) as .glb/.gltf/.obj/.ply/.off/.stl");
+      "Write the face's sprung mesh (the tessellated mask: the reference one, --mask or a "
+      "--scene's) as .glb/.gltf/.obj/.ply/.off/.stl");
   addFaceOptions(sub, *face);
   commands.push_back({sub, [face] { return runExportFace(*face); }});
 

@@ -31,5 +31,6 @@ void addExportFaceCommand(CLI::App& app, CommandList& commands);
 void addBulgeCommand(CLI::App& app, CommandList& commands);
 void addFitCylinderCommand(CLI::App& app, CommandList& commands);
 void addSnapshotCommand(CLI::App& app, CommandList& commands);
+void addTransferCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app

@@ -1,0 +1,281 @@
+// mimic transfer --face MESH --landmarks FILE [--mask MASK] [--face-units U] --out SCENE.mimic
+//                [--report FILE.json] [--json]
+// mimic transfer --scene SCENE.mimic [--report FILE.json] [--json]
+//
+// Transfers the reference wrinkle mask (or MASK) onto a new face (paper section 3.2,
+// mask_transfer.h) and writes a scene whose face is the transferred mask on that surface:
+//   SCENE.mimic           the scene; face: {mask, mesh, landmarks}, paths relative to it
+//   SCENE.mask.json       the transferred mask (its control grid lies on the new face)
+//   SCENE.transfer.json   where the relaxation stopped, to rerun from
+//   SCENE.face.ply        only with --face-units other than mm: the face in millimetres
+// With --scene, the transfer is rerun on the scene's face and landmarks (edit the landmarks
+// file to move points), starting from the stored state rather than from scratch, and the
+// scene's mask file and state are rewritten; the rest of the scene is left as it is.
+//
+// The report (--report, --json) gives the landmark residuals, how the mask was projected, the
+// distance of the transferred wrinkles to the face, the spring energy and the time taken.
+// Exit codes: 0 done; 1 bad data (unreadable mesh or landmarks, a landmark off the face, not a
+// face, ...): one line naming the file and the problem; 2 usage.
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "face_source.h"
+#include "mimic/io/mesh_io.h"
+#include "mimic/transfer/mask_transfer.h"
+#include "mimic/util/atomic_file.h"
+
+namespace mimic::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+constexpr const char* kName = "transfer";
+
+struct Opts {
+  std::string face, landmarks, mask, out, scene, report;
+  std::string faceUnits = "mm";
+  bool json = false;
+};
+
+// Files beside the scene: "shot.mimic" -> "shot.mask.json".
+fs::path besideScene(const fs::path& scene, const std::string& suffix) {
+  fs::path p = scene;
+  p.replace_extension();
+  p += suffix;
+  return p;
+}
+
+// "mm", "cm", "m" or a positive number of millimetres per unit.
+Expected<double> parseUnits(const std::string& s) {
+  if (s == "mm") return 1.0;
+  if (s == "cm") return 10.0;
+  if (s == "m") return 1000.0;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || !(v > 0.0))
+    return Error{"--face-units: '" + s + "' is not mm, cm, m or a positive number of mm per unit"};
+  return v;
+}
+
+Json vec(const glm::dvec3& v) {
+  return Json::array({v.x, v.y, v.z});
+}
+
+Json cylinderJson(const Cylinder& c) {
+  return {{"origin", vec(c.origin)}, {"axis", vec(c.axis)}, {"radius", c.radius}};
+}
+
+Json reportJson(const TransferReport& r, const SceneFace& face, size_t vertices) {
+  Json residuals = Json::object();
+  for (const LandmarkResidual& l : r.landmarks) residuals[l.id] = l.distance;
+  const RelaxationSummary& x = r.relaxation;
+  return {
+      {"face", face.mesh.string()},
+      {"vertices", vertices},
+      {"landmarks", face.landmarks.string()},
+      {"mask", face.mask.string()},
+      {"restarted", r.restarted},
+      {"landmark_residuals_mm", std::move(residuals)},
+      {"max_landmark_residual_mm", r.maxLandmarkResidual},
+      {"max_chart_residual_mm", r.maxChartResidual},
+      {"projection",
+       {{"by_ray", r.projectedByRay},
+        {"by_fallback", r.projectedByFallback},
+        {"extrapolated", r.extrapolated},
+        {"ray_fraction", r.rayFraction}}},
+      {"wrinkle_distance_mm", {{"mean", r.meanWrinkleDistance}, {"max", r.maxWrinkleDistance}}},
+      {"spring_energy", {{"before", x.initialEnergy}, {"after", x.finalEnergy}}},
+      {"relaxation",
+       {{"iterations", x.iterations},
+        {"first_pass_iterations", r.firstPassIterations},
+        {"correction_passes", r.correctionPasses},
+        {"converged", x.converged},
+        {"reason", x.reason}}},
+      {"cylinders",
+       {{"reference", cylinderJson(r.referenceCylinder)}, {"face", cylinderJson(r.faceCylinder)}}},
+      {"seconds", r.seconds}};
+}
+
+void printText(const fs::path& scene, const TransferReport& r) {
+  std::printf(
+      "%s: mask transferred%s in %.2f s\n"
+      "  landmarks: %zu, max residual %.3f mm\n"
+      "  projection: %zu control points by ray (%.1f %%), %zu filled where the ray "
+      "missed, %zu extrapolated\n"
+      "  wrinkles to face: mean %.4f mm, max %.4f mm\n"
+      "  springs: energy %.6g -> %.6g, %d steps (%d in the first pass), %d target corrections, "
+      "%s\n",
+      scene.string().c_str(), r.restarted ? " (rerun from the stored state)" : "", r.seconds,
+      r.landmarks.size(), r.maxLandmarkResidual, r.projectedByRay, 100.0 * r.rayFraction,
+      r.projectedByFallback, r.extrapolated, r.meanWrinkleDistance, r.maxWrinkleDistance,
+      r.relaxation.initialEnergy, r.relaxation.finalEnergy, r.relaxation.iterations,
+      r.firstPassIterations, r.correctionPasses, r.relaxation.reason.c_str());
+}
+
+// The sidecar state: the library's state plus the reference mask it was transferred from
+// (relative to the scene's directory; absent for the built-in one).
+Status saveState(const fs::path& path, const TransferState& state, const std::string& reference) {
+  Json j = Json::parse(serializeTransferState(state));
+  if (!reference.empty())
+    j["reference_mask"] = fs::absolute(reference).lexically_normal().lexically_relative(
+        fs::absolute(path).parent_path().lexically_normal());
+  return writeFileAtomically(path, j.dump() + "\n");
+}
+
+struct StoredState {
+  TransferState state;
+  std::string reference;  // as the process opens it; empty: the built-in mask
+};
+
+Expected<StoredState> loadState(const fs::path& path) {
+  Expected<std::string> text = readFile(path);
+  if (!text) return text.error();
+  Expected<TransferState> st = parseTransferState(*text, path.string());
+  if (!st) return st.error();
+  StoredState out{std::move(*st), {}};
+  const Json j = Json::parse(*text, nullptr, false);
+  if (j.is_object() && j.contains("reference_mask")) {
+    if (!j["reference_mask"].is_string())
+      return Error{path.string() + ": /reference_mask: must be a string"};
+    out.reference = (path.parent_path() / j["reference_mask"].get<std::string>()).string();
+  }
+  return out;
+}
+
+struct Inputs {
+  WrinkleMask reference;
+  std::string referencePath;  // empty: built-in
+  TriMesh face;
+  Landmarks landmarks;
+  SceneFace sceneFace;  // what the scene will name
+};
+
+Expected<TriMesh> readFace(const fs::path& path) {
+  MeshReadOptions ro;
+  ro.requireManifold = false;  // scans often have a few bad edges; the transfer does not care
+  return readMesh(path, ro);
+}
+
+int runNew(const Opts& o) {
+  const fs::path out = o.out;
+  Expected<double> units = parseUnits(o.faceUnits);
+  if (!units) return fail(kName, units.error().message, kExitUsage);
+  Inputs in;
+  Expected<WrinkleMask> ref = loadMaskOrDefault(o.mask);
+  if (!ref) return fail(kName, ref.error().message);
+  in.reference = std::move(*ref);
+  in.referencePath = o.mask;
+  Expected<TriMesh> face = readFace(o.face);
+  if (!face) return fail(kName, face.error().message);
+  in.face = std::move(*face);
+  in.sceneFace.mesh = fs::absolute(o.face);
+  if (*units != 1.0) {
+    for (glm::vec3& p : in.face.positions) p *= float(*units);
+    in.face.normals.clear();
+    in.sceneFace.mesh = fs::absolute(besideScene(out, ".face.ply"));
+  }
+  Expected<Landmarks> lm = loadLandmarks(o.landmarks);
+  if (!lm) return fail(kName, lm.error().message);
+  in.landmarks = std::move(*lm);
+  in.sceneFace.landmarks = fs::absolute(o.landmarks);
+  in.sceneFace.mask = fs::absolute(besideScene(out, ".mask.json"));
+
+  Expected<TransferResult> r = transferMask(in.reference, in.face, in.landmarks);
+  if (!r) return fail(kName, r.error().message);
+  if (*units != 1.0)
+    if (Status st = writeMesh(in.sceneFace.mesh, in.face); !st)
+      return fail(kName, st.error().message);
+  if (Status st = saveMask(in.sceneFace.mask, r->mask); !st) return fail(kName, st.error().message);
+  if (Status st = saveState(besideScene(out, ".transfer.json"), r->state, in.referencePath); !st)
+    return fail(kName, st.error().message);
+  Scene scene;
+  scene.face = in.sceneFace;
+  if (Status st = saveScene(out, scene); !st) return fail(kName, st.error().message);
+
+  const Json report = reportJson(r->report, in.sceneFace, in.face.vertexCount());
+  if (!o.report.empty())
+    if (Status st = writeFileAtomically(o.report, report.dump(2) + "\n"); !st)
+      return fail(kName, st.error().message);
+  if (o.json)
+    std::cout << report.dump(2) << "\n";
+  else
+    printText(out, r->report);
+  return kExitOk;
+}
+
+int runRerun(const Opts& o) {
+  const fs::path scenePath = o.scene;
+  Expected<Scene> scene = loadScene(scenePath);
+  if (!scene) return fail(kName, scene.error().message);
+  const SceneFace& sf = scene->face;
+  if (sf.mask.empty() || sf.mesh.empty() || sf.landmarks.empty())
+    return fail(kName, scenePath.string() +
+                           ": /face: needs mask, mesh and landmarks (a scene written by mimic "
+                           "transfer --out)");
+  Expected<StoredState> stored = loadState(besideScene(scenePath, ".transfer.json"));
+  if (!stored) return fail(kName, stored.error().message);
+  Expected<WrinkleMask> ref = loadMaskOrDefault(stored->reference);
+  if (!ref) return fail(kName, ref.error().message);
+  Expected<TriMesh> face = readFace(sf.mesh);
+  if (!face) return fail(kName, face.error().message);
+  Expected<Landmarks> lm = loadLandmarks(sf.landmarks);
+  if (!lm) return fail(kName, lm.error().message);
+
+  Expected<TransferResult> r = transferMask(*ref, *face, *lm, {}, &stored->state);
+  if (!r) return fail(kName, r.error().message);
+  if (Status st = saveMask(sf.mask, r->mask); !st) return fail(kName, st.error().message);
+  if (Status st = saveState(besideScene(scenePath, ".transfer.json"), r->state, stored->reference);
+      !st)
+    return fail(kName, st.error().message);
+
+  const Json report = reportJson(r->report, sf, face->vertexCount());
+  if (!o.report.empty())
+    if (Status st = writeFileAtomically(o.report, report.dump(2) + "\n"); !st)
+      return fail(kName, st.error().message);
+  if (o.json)
+    std::cout << report.dump(2) << "\n";
+  else
+    printText(scenePath, r->report);
+  return kExitOk;
+}
+
+}  // namespace
+
+void addTransferCommand(CLI::App& app, CommandList& commands) {
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      kName, "Transfer the wrinkle mask onto a new face from its landmarks (paper section 3.2)");
+  CLI::Option* face =
+      sub->add_option("--face", o->face, "the new face's mesh (OBJ, PLY, OFF, STL, glTF)");
+  CLI::Option* lm = sub->add_option(
+      "--landmarks", o->landmarks,
+      "landmarks JSON {\"units\": \"mm\", \"landmarks\": {\"nose_tip\": [x, y, z], ...}}");
+  CLI::Option* mask =
+      sub->add_option("--mask", o->mask, "mask to transfer (default: the built-in reference mask)");
+  CLI::Option* units = sub->add_option("--face-units", o->faceUnits,
+                                       "the mesh's unit: mm (default), cm, m or mm per unit");
+  CLI::Option* out = sub->add_option("--out,-o", o->out, "scene file to write (SCENE.mimic)");
+  CLI::Option* scene = sub->add_option(
+      "--scene", o->scene, "rerun the transfer of this scene (after editing its landmarks)");
+  sub->add_option("--report", o->report, "write the transfer report as JSON");
+  sub->add_flag("--json", o->json, "print the report as JSON");
+  scene->excludes(face)->excludes(lm)->excludes(mask)->excludes(units)->excludes(out);
+  commands.push_back({sub, [o]() -> int {
+                        if (!o->scene.empty()) return runRerun(*o);
+                        if (o->face.empty() || o->landmarks.empty() || o->out.empty())
+                          return fail(kName,
+                                      "needs --face, --landmarks and --out (or --scene to rerun)",
+                                      kExitUsage);
+                        return runNew(*o);
+                      }});
+}
+
+}  // namespace mimic::app
