@@ -309,15 +309,24 @@ Expected<WrinkleBulge> WrinkleBulge::create(const MaskMesh& rest, const WrinkleM
   return wb;
 }
 
-// Sections are solved at steps of about sectionSpacing along the line (always the first and
-// last); those in between take their neighbours' profiles, interpolated by arc length.
+// Sections are solved at the vertices nearest N + 1 evenly spaced stations along the line
+// (N = length / sectionSpacing, so both ends and a mirror-symmetric pattern); those in between
+// take their neighbours' profiles, interpolated by arc length.
 void WrinkleBulge::assignInterpolation(const std::vector<std::array<uint32_t, 2>>& sectionHalves,
                                        const std::vector<double>& along) {
   const size_t count = sectionHalves.size();
+  if (count < 3 || options_.sectionSpacing <= 0.0) return;
+  const double total = along.back();
+  const int stations = std::max(1, int(std::floor(total / options_.sectionSpacing)));
   std::vector<size_t> solved;
-  for (size_t i = 0; i < count; ++i)
-    if (i == 0 || i + 1 == count || along[i] - along[solved.back()] >= options_.sectionSpacing)
-      solved.push_back(i);
+  for (int j = 0; j <= stations; ++j) {
+    const double x = total * j / stations;
+    const size_t i = size_t(std::lower_bound(along.begin(), along.end(), x) - along.begin());
+    size_t best = std::min(i, count - 1);
+    if (best > 0 && std::abs(along[best - 1] - x) <= std::abs(along[best] - x)) --best;
+    if (solved.empty() || best > solved.back()) solved.push_back(best);
+  }
+  if (solved.back() != count - 1) solved.push_back(count - 1);
   for (size_t s = 0; s + 1 < solved.size(); ++s) {
     const size_t a = solved[s], b = solved[s + 1];
     for (size_t i = a + 1; i < b; ++i) {
