@@ -428,5 +428,22 @@ TEST(AnimScene, EvaluatesEveryChannelAtATime) {
   EXPECT_DOUBLE_EQ(s->frameTime(36), 1.5);
 }
 
+TEST(AnimScene, FuzzSeedCorpusHoldsValidScenesThatRoundTrip) {
+  const fs::path corpus =
+      fs::path(MIMIC_SOURCE_DIR) / "tools" / "fuzz" / "corpus" / "scene_json_fuzz";
+  ASSERT_TRUE(fs::is_directory(corpus)) << corpus;
+  int seeds = 0;
+  for (const auto& entry : fs::directory_iterator(corpus)) {
+    Expected<Scene> s = loadScene(entry.path());
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    const fs::path base = entry.path().parent_path();
+    Expected<Scene> back = parseScene(serializeScene(*s, base), "again", base);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_TRUE(*back == *s) << entry.path();
+    ++seeds;
+  }
+  EXPECT_GE(seeds, 3);
+}
+
 }  // namespace
 }  // namespace mimic
