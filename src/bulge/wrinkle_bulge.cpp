@@ -348,11 +348,12 @@ void WrinkleBulge::assignInterpolation(const std::vector<std::array<uint32_t, 2>
 struct WrinkleBulge::Frame {
   glm::dvec3 w0, w1;  // W and the far end P
   glm::dvec3 ex, ey;  // along the chord, and the normal in the section's plane
+  glm::dvec3 n0, n1;  // surface normals at W and P
   double d = 0.0;
-  double alphaMin = 0.0;
+  double alphaMin = 0.0;  // set by alphaMin() where the side is solved
 };
 
-// The half-section's plane, spanned by its chord and the surface normal, and α_min; false
+// The half-section's plane, spanned by its chord and the surface normal; false
 // for degenerate geometry (coincident ends, no normal, a normal along the chord).
 bool WrinkleBulge::frame(const std::vector<glm::vec3>& positions, const Half& h, Frame& f) const {
   const uint32_t* hv = halfVertex_.data() + h.begin;
@@ -370,12 +371,19 @@ bool WrinkleBulge::frame(const std::vector<glm::vec3>& positions, const Half& h,
   const double eyLength = glm::length(ey);
   if (!(eyLength > 1e-3)) return false;
   f.ey = ey / eyLength;
-  // Angles of the tangent planes at both ends to the chord: > 0 where the skin is convex,
-  // < 0 where it is concave (kept above −π/4 so that [|α_min|, α_min + π/2] is not empty).
-  const double alpha0 = std::atan2(-glm::dot(n0, f.ex), glm::dot(n0, f.ey));
-  const double alpha1 = std::atan2(glm::dot(n1, f.ex), glm::dot(n1, f.ey));
-  f.alphaMin = std::clamp(0.5 * (alpha0 + alpha1), -kHalfPi / 2, kHalfPi);
-  return std::isfinite(f.alphaMin);
+  f.n0 = n0;
+  f.n1 = n1;
+  return true;
+}
+
+// Angles of the tangent planes at both ends to the chord: > 0 where the skin is convex,
+// < 0 where it is concave (kept above −π/4 so that [|α_min|, α_min + π/2] is not empty).
+// Only solved sides need it.
+double WrinkleBulge::alphaMin(const Frame& f) {
+  const double alpha0 = std::atan2(-glm::dot(f.n0, f.ex), glm::dot(f.n0, f.ey));
+  const double alpha1 = std::atan2(glm::dot(f.n1, f.ex), glm::dot(f.n1, f.ey));
+  const double a = std::clamp(0.5 * (alpha0 + alpha1), -kHalfPi / 2, kHalfPi);
+  return std::isfinite(a) ? a : 0.0;
 }
 
 BulgeSummary WrinkleBulge::apply(std::vector<glm::vec3>& positions,
@@ -455,8 +463,9 @@ BulgeSummary WrinkleBulge::apply(std::vector<glm::vec3>& positions,
   // same length, and C then leaves above |α_min|); where the skin is too far from that model
   // for C − B to lengthen it (`measuredBase`), B is the segment solved for the side's current
   // length instead, at one more solve.
-  const auto solveOffsets = [&](const Half& h, const Frame& f, double add, bool measuredBase,
+  const auto solveOffsets = [&](const Half& h, Frame& f, double add, bool measuredBase,
                                 glm::dvec2* out) {
+    f.alphaMin = alphaMin(f);
     const BulgeAsymmetry asymmetry =
         h.asymmetric ? o.asymmetricTable.asymmetry : o.symmetricTable.asymmetry;
     BulgeSegment base{f.d, f.d, std::abs(f.alphaMin), asymmetry};
@@ -502,17 +511,22 @@ BulgeSummary WrinkleBulge::apply(std::vector<glm::vec3>& positions,
     const double target = length[hi] + excess[hi];
     double s0 = 0.0, l0 = length[hi], s1 = 1.0, l1 = lengthAt(1.0);
     // Where the skin dips below the chord, a small lift first shortens the side: go further.
-    while (l1 < target && s1 < 16.0) {
+    while (!(l1 > length[hi]) && s1 < 16.0) {
       s0 = s1;
       l0 = l1;
       s1 *= 2.0;
       l1 = lengthAt(s1);
     }
     if (!(l1 > length[hi])) return false;  // these offsets cannot lengthen it: solve instead
+    // Secant on g(s) = sqrt(L(s) − L(0)): the added length of a lift grows as its square, so
+    // g is nearly linear and one or two steps reach the tolerance.
+    const auto g = [&](double l) { return std::sqrt(std::max(l - length[hi], 0.0)); };
+    const double gTarget = std::sqrt(excess[hi]);
     for (int iter = 0;
          iter < o.maxCorrections && std::abs(l1 - target) > o.lengthTolerance * target; ++iter) {
-      if (!(std::abs(l1 - l0) > 1e-12 * target)) break;
-      const double s2 = std::clamp(s1 + (target - l1) * (s1 - s0) / (l1 - l0), 0.0, 16.0);
+      const double g0 = g(l0), g1 = g(l1);
+      if (!(std::abs(g1 - g0) > 1e-12)) break;
+      const double s2 = std::clamp(s1 + (gTarget - g1) * (s1 - s0) / (g1 - g0), 0.0, 16.0);
       s0 = s1;
       l0 = l1;
       s1 = s2;

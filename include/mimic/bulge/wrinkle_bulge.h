@@ -68,13 +68,13 @@ struct WrinkleBulgeOptions {
   double solveChord = 10.0;
   // Sections are solved about this far apart along a wrinkle (mm; 0: at every wrinkle
   // vertex); the ones between interpolate their neighbours' profiles.
-  double sectionSpacing = 2.0;
+  double sectionSpacing = 3.0;
   double widthScale = 1.0;        // half-section length = widthScale · width / 2
   double taperFraction = 0.3;     // of a wrinkle's rest length, at each end; in (0, 0.5]
   double lengthTolerance = 1e-3;  // relative, on each half-section's polyline length
   int maxCorrections = 4;         // secant steps on the target length, >= 0
   double maxLengthRatio = 2.0;    // targets capped at this × the current length, > 1
-  int arcSamples = 16;            // per segment, to place vertices by arc length; >= 4
+  int arcSamples = 8;             // per segment, to place vertices by arc length; >= 4
 
   Status validate() const;
 
@@ -158,6 +158,7 @@ class WrinkleBulge {
   void assignInterpolation(const std::vector<std::array<uint32_t, 2>>& sectionHalves,
                            const std::vector<double>& along);
   bool frame(const std::vector<glm::vec3>& positions, const Half& h, Frame& f) const;
+  static double alphaMin(const Frame& f);
 
   WrinkleBulgeOptions options_;
   std::vector<BulgeCrossSection> sections_;
