@@ -447,7 +447,7 @@ TEST(WrinkleBulge, TapersToNothingAtTheEndsAndVariesSmoothlyAlong) {
   for (size_t i = 1; i < h.size(); ++i) EXPECT_LT(std::abs(h[i] - h[i - 1]), 0.2 * top) << i;
   // Rising over the first taper, flat in the middle.
   for (size_t i = 1; i < h.size() / 4; ++i) EXPECT_GE(h[i], h[i - 1] - 1e-9) << i;
-  EXPECT_NEAR(h[h.size() / 2], top, 1e-3 * top);
+  EXPECT_NEAR(h[h.size() / 2], top, 1e-2 * top);  // interpolated sections: within 1 %
 }
 
 TEST(WrinkleBulge, StrainIsOneAtRestAndBelowOneWhenCompressed) {

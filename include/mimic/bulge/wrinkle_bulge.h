@@ -68,7 +68,7 @@ struct WrinkleBulgeOptions {
   double solveChord = 10.0;
   // Sections are solved about this far apart along a wrinkle (mm; 0: at every wrinkle
   // vertex); the ones between interpolate their neighbours' profiles.
-  double sectionSpacing = 3.0;
+  double sectionSpacing = 4.0;
   double widthScale = 1.0;        // half-section length = widthScale · width / 2
   double taperFraction = 0.3;     // of a wrinkle's rest length, at each end; in (0, 0.5]
   double lengthTolerance = 1e-3;  // relative, on each half-section's polyline length
