@@ -247,6 +247,8 @@ TEST(AnimScene, EachBadFileClassGivesItsPathQualifiedMessage) {
       {R"("fps": -24)", "/fps: must be in (0, 1000.0], not -24.0"},
       {R"("frames": [10, 5])", "/frames: the first frame (10) must not be after the last (5)"},
       {R"("frames": [1.5, 5])", "/frames: must be [first, last], two integers"},
+      {R"("frames": [1, 9223372036854775808])", "/frames: frames must be in [-1e7, 1e7]"},
+      {R"("frames": [-10000001, 5])", "/frames: frames must be in [-1e7, 1e7]"},
       {R"("camera": {"fov": 180})", "/camera/fov: must be in (0, 180) degrees, not 180.0"},
       {R"("camera": {"pitch": 91})", "/camera/pitch: must be in [-90.0, 90.0], not 91.0"},
       {R"("camera": {"distance": "near"})", "/camera/distance: must be \"auto\" or a number (mm)"},

@@ -114,7 +114,7 @@ void checkScene(JsonReader& r, const Scene& s, const std::vector<bool>& timesRea
 
   if (!(std::isfinite(s.fps) && s.fps > 0.0 && s.fps <= kMaxFps))
     r.fail("/fps", "must be in (0, " + num(kMaxFps) + "], not " + num(s.fps));
-  if (std::abs(s.frameStart) > kMaxFrame || std::abs(s.frameEnd) > kMaxFrame)
+  if (std::llabs(s.frameStart) > kMaxFrame || std::llabs(s.frameEnd) > kMaxFrame)
     r.fail("/frames", "frames must be in [-1e7, 1e7]");
   else if (s.frameStart > s.frameEnd)
     r.fail("/frames", "the first frame (" + std::to_string(s.frameStart) +
@@ -223,13 +223,14 @@ void readFrames(JsonReader& r, const Json& root, Scene* s) {
     r.fail("/frames", "must be [first, last], two integers");
     return;
   }
-  const long long a = (*it)[0].get<long long>(), b = (*it)[1].get<long long>();
-  if (std::llabs(a) > kMaxFrame || std::llabs(b) > kMaxFrame) {
+  // Compared as doubles: an unsigned 2^63 read as long long would wrap.
+  const double a = (*it)[0].get<double>(), b = (*it)[1].get<double>();
+  if (std::abs(a) > kMaxFrame || std::abs(b) > kMaxFrame) {
     r.fail("/frames", "frames must be in [-1e7, 1e7]");
     return;
   }
-  s->frameStart = int(a);
-  s->frameEnd = int(b);
+  s->frameStart = int((*it)[0].get<long long>());
+  s->frameEnd = int((*it)[1].get<long long>());
 }
 
 void readHandleTypes(JsonReader& r, const Json& k, const std::string& at, Key* key) {
