@@ -139,6 +139,35 @@ TEST(AnimScene, DefaultsMatchTheSolverTheAgeModelAndTheRenderer) {
   EXPECT_TRUE(validateScene(s).ok());
 }
 
+TEST(AnimScene, SkinParametersConvertToTheSolverOptions) {
+  SkinParameters k;
+  k.edgeStiffness = 321.5;
+  k.bendStiffness = 12.25;
+  k.vertexMass = 0.125;
+  k.damping = 0.5;
+  k.restStiffness = 7.0;
+  k.age0 = 30;
+  k.ageMax = 80;
+  k.dilMax = 0.3;
+  const SpringModelOptions m = springModelOptions(k);
+  EXPECT_EQ(m.edgeStiffness, 321.5f);
+  EXPECT_EQ(m.bendStiffness, 12.25f);
+  EXPECT_EQ(m.vertexMass, 0.125f);
+  EXPECT_TRUE(m.stiffnessScale.empty());
+  const SpringSolverOptions o = springSolverOptions(k);
+  EXPECT_EQ(o.damping, 0.5f);
+  EXPECT_EQ(o.restStiffness, 7.0f);
+  EXPECT_EQ(o.safety, SpringSolverOptions{}.safety);
+  EXPECT_TRUE(o.validate().ok());
+  const SkinAgeParameters a = skinAgeParameters(k);
+  EXPECT_EQ(a.age0, 30.0);
+  EXPECT_EQ(a.ageMax, 80.0);
+  EXPECT_EQ(a.dilMax, 0.3);
+  EXPECT_TRUE(a.validate(nullptr));
+  // A scene that validates gives options the solver accepts.
+  EXPECT_TRUE(springModelOptions(Scene{}.skin).validate(0).ok());
+}
+
 TEST(AnimScene, RoundTripIsExactToTheBit) {
   const fs::path dir = scratchDir("roundtrip");
   for (uint32_t seed = 1; seed <= 5; ++seed) {

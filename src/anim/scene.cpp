@@ -395,6 +395,29 @@ std::optional<ChannelTarget> channelTargetFromString(const std::string& s) {
   return std::nullopt;
 }
 
+SpringModelOptions springModelOptions(const SkinParameters& skin) {
+  SpringModelOptions o;
+  o.edgeStiffness = float(skin.edgeStiffness);
+  o.bendStiffness = float(skin.bendStiffness);
+  o.vertexMass = float(skin.vertexMass);
+  return o;
+}
+
+SpringSolverOptions springSolverOptions(const SkinParameters& skin) {
+  SpringSolverOptions o;
+  o.damping = float(skin.damping);
+  o.restStiffness = float(skin.restStiffness);
+  return o;
+}
+
+SkinAgeParameters skinAgeParameters(const SkinParameters& skin) {
+  SkinAgeParameters p;
+  p.age0 = skin.age0;
+  p.ageMax = skin.ageMax;
+  p.dilMax = skin.dilMax;
+  return p;
+}
+
 const Channel* Scene::findChannel(const ChannelTarget& target) const {
   for (const Channel& c : channels)
     if (c.target == target) return &c;

@@ -31,6 +31,8 @@
 #include <glm/vec3.hpp>
 
 #include "mimic/anim/curve.h"
+#include "mimic/bulge/skin_age.h"
+#include "mimic/sim/spring_solver.h"
 #include "mimic/util/expected.h"
 
 namespace mimic {
@@ -59,6 +61,12 @@ struct SkinParameters {
   double age = 30.0;             // years, >= 0: the face's age where no "age" channel is keyed
   bool operator==(const SkinParameters&) const = default;
 };
+
+// The solver's and the age model's option structs for these parameters (the spring solver
+// works in float; the other fields of those structs keep their defaults).
+SpringModelOptions springModelOptions(const SkinParameters& skin);
+SpringSolverOptions springSolverOptions(const SkinParameters& skin);
+SkinAgeParameters skinAgeParameters(const SkinParameters& skin);
 
 struct SceneCamera {
   double yawDegrees = 0.0;    // around +Y; 0 = in front (+Z), +90 = the subject's left (+X)
