@@ -140,8 +140,11 @@ TEST(WrinkleBulge, DefaultFaceLayout) {
     const double width = referenceMask().wrinkles[s.wrinkle].width;
     EXPECT_GT(s.restLength, 0.4 * width) << referenceMask().wrinkles[s.wrinkle].id;
     EXPECT_LT(s.restLength, 2.5 * width) << referenceMask().wrinkles[s.wrinkle].id;
-    EXPECT_GE(s.centerIndex, 2u);
-    EXPECT_GE(s.vertices.size() - s.centerIndex, 3u);
+    // A side has two steps or more, or none where the grid is too coarse for the wrinkle.
+    const size_t below = s.centerIndex, above = s.vertices.size() - 1 - s.centerIndex;
+    EXPECT_TRUE(below == 0 || below >= 2) << below;
+    EXPECT_TRUE(above == 0 || above >= 2) << above;
+    EXPECT_GE(below + above, 2u);
   }
   for (size_t k = 0; k < perWrinkle.size(); ++k)
     EXPECT_EQ(perWrinkle[k], face().wrinkles[k].vertices.size()) << referenceMask().wrinkles[k].id;
@@ -522,6 +525,31 @@ TEST(WrinkleBulge, EverySectionSolvedGivesTheSameFolds) {
   for (size_t i = 0; i < pa.size(); ++i)
     worst = std::max(worst, double(glm::length(pa[i] - pb[i])));
   EXPECT_LT(worst, 0.05 * sb.maxDepth);
+}
+
+}  // namespace
+}  // namespace mimic
+
+namespace mimic {
+namespace {
+
+TEST(WrinkleBulge, WorksOnOtherTessellationsOfTheMask) {
+  // `mimic pose --density/--refinement` builds coarser or finer sprung meshes.
+  for (auto [samples, refinement] : {std::pair{1, 1}, std::pair{2, 1}, std::pair{4, 3}}) {
+    TessellationOptions t;
+    t.samplesPerPatch = samples;
+    t.wrinkleRefinement = refinement;
+    const MaskMesh m = tessellateMask(referenceMask(), t).value();
+    Expected<WrinkleBulge> wb = WrinkleBulge::create(m, referenceMask());
+    ASSERT_TRUE(wb.ok()) << wb.error().message;
+    std::vector<glm::vec3> p = m.mesh.positions;
+    const BulgeSummary s = wb->apply(p, atAge(70.0));
+    EXPECT_TRUE(s.ok) << s.message;
+    EXPECT_EQ(s.skipped, 0u) << samples << "/" << refinement;
+    if (samples > 1) EXPECT_GT(s.maxDepth, 0.2) << samples << "/" << refinement;
+    EXPECT_LT(s.maxDepth, 3.0) << samples << "/" << refinement;
+    EXPECT_LE(s.maxLengthError, 2e-3) << samples << "/" << refinement;
+  }
 }
 
 }  // namespace

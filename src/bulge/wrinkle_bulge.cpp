@@ -116,6 +116,8 @@ Status WrinkleBulgeOptions::validate() const {
     return Error{"maxCorrections must be in [0, 20], not " + std::to_string(maxCorrections)};
   if (!std::isfinite(maxLengthRatio) || maxLengthRatio <= 1.0 || maxLengthRatio > 10.0)
     return Error{"maxLengthRatio must be in (1, 10], not " + fmt(maxLengthRatio)};
+  if (!std::isfinite(maxSideRatio) || maxSideRatio < 1.0)
+    return Error{"maxSideRatio must be finite and >= 1, not " + fmt(maxSideRatio)};
   if (arcSamples < 4 || arcSamples > kMaxArcSamples)
     return Error{"arcSamples must be in [4, " + std::to_string(kMaxArcSamples) + "], not " +
                  std::to_string(arcSamples)};
@@ -226,6 +228,22 @@ Expected<WrinkleBulge> WrinkleBulge::create(const MaskMesh& rest, const WrinkleM
         total += stepsForLength(rest, int(v % uint32_t(rest.columns)),
                                 int(v / uint32_t(rest.columns)), s * dc, s * dr, halfWidth);
       sideSteps[side] = std::max(2, int(std::lround(total / double(wv.vertices.size()))));
+      // A grid too coarse for the wrinkle (two steps much longer than width/2) would make a
+      // wide spike of one or two vertices, not a roll: that side does not roll.
+      double sideLength = 0.0;
+      int counted = 0;
+      for (uint32_t v : wv.vertices) {
+        const int c = int(v % uint32_t(rest.columns)), r = int(v / uint32_t(rest.columns));
+        const int steps = std::min(sideSteps[side], stepsToBorder(rest, c, r, s * dc, s * dr));
+        if (steps < 2) continue;
+        std::vector<uint32_t> line;
+        for (int j = 0; j <= steps; ++j)
+          line.push_back(rest.vertex(c + s * j * dc, r + s * j * dr));
+        sideLength += polylineLength(p, line.data(), line.size());
+        ++counted;
+      }
+      if (counted > 0 && sideLength / counted > options.maxSideRatio * halfWidth)
+        sideSteps[side] = 0;
     }
 
     // Taper weights from the rest arc length along the line.

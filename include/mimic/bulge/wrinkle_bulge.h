@@ -69,7 +69,10 @@ struct WrinkleBulgeOptions {
   // Sections are solved about this far apart along a wrinkle (mm; 0: at every wrinkle
   // vertex); the ones between interpolate their neighbours' profiles.
   double sectionSpacing = 4.0;
-  double widthScale = 1.0;        // half-section length = widthScale · width / 2
+  double widthScale = 1.0;  // half-section length = widthScale · width / 2
+  // A side needs two grid steps; where those are longer than this × width/2 on average (a
+  // mesh too coarse for the wrinkle) that side does not roll.
+  double maxSideRatio = 2.5;
   double taperFraction = 0.3;     // of a wrinkle's rest length, at each end; in (0, 0.5]
   double lengthTolerance = 1e-3;  // relative, on each half-section's polyline length
   int maxCorrections = 4;         // secant steps on the target length, >= 0
