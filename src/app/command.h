@@ -31,6 +31,7 @@ void addExportFaceCommand(CLI::App& app, CommandList& commands);
 void addBulgeCommand(CLI::App& app, CommandList& commands);
 void addFitCylinderCommand(CLI::App& app, CommandList& commands);
 void addSnapshotCommand(CLI::App& app, CommandList& commands);
+void addSceneCommand(CLI::App& app, CommandList& commands);
 void addTransferCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app
