@@ -75,7 +75,7 @@ struct WrinkleBulgeOptions {
   double maxSideRatio = 2.5;
   double taperFraction = 0.3;     // of a wrinkle's rest length, at each end; in (0, 0.5]
   double lengthTolerance = 1e-3;  // relative, on each half-section's polyline length
-  int maxCorrections = 4;         // secant steps on the target length, >= 0
+  int maxCorrections = 4;         // secant steps on the offsets' scale, in [0, 20]
   double maxLengthRatio = 2.0;    // targets capped at this × the current length, > 1
   int arcSamples = 8;             // per segment, to place vertices by arc length; >= 4
 
