@@ -1,5 +1,7 @@
 #include "mimic/mask/mask_edit.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
@@ -110,6 +112,45 @@ TEST(MaskEdit, ColumnInsertionReindexesVerticalWrinkles) {
   EXPECT_EQ(mask.findWrinkle("nasolabial_l")->line, before + 1);
   EXPECT_EQ(mask.findWrinkle("forehead_1")->to, fromBefore + 1);
   EXPECT_TRUE(validateMask(mask).ok());
+}
+
+}  // namespace
+}  // namespace mimic
+
+namespace mimic {
+namespace {
+
+// Muscles live on the mask: inserting a knot line keeps every attachment on the same point of
+// the surface and every zone over the same stretch of skin.
+TEST(MaskEditActions, KnotInsertionKeepsMuscleAttachmentsInPlace) {
+  for (const IsoAxis axis : {IsoAxis::U, IsoAxis::V}) {
+    WrinkleMask mask = referenceMask();
+    const WrinkleMask before = mask;
+    const double at = axis == IsoAxis::U ? 24.4 : 8.3;
+    ASSERT_TRUE(insertKnotLineInPlace(mask, axis, at).ok());
+    const CardinalSurface a = before.surface(), b = mask.surface();
+    // Exact far from the new line; within two patches of it the refined surface differs
+    // slightly (a Cardinal knot insertion is not exact), by a fraction of a millimetre.
+    const auto tolerance = [&](glm::dvec2 uv) {
+      const double x = axis == IsoAxis::U ? uv.x : uv.y;
+      return x <= std::floor(at) - 2.0 || x >= std::floor(at) + 3.0 ? 1e-9 : 0.5;
+    };
+    for (size_t k = 0; k < before.actions.size(); ++k) {
+      const ForceField &f0 = before.actions[k].fields[0], &f1 = mask.actions[k].fields[0];
+      EXPECT_LT(glm::length(a.position(f0.origin.x, f0.origin.y) -
+                            b.position(f1.origin.x, f1.origin.y)),
+                tolerance(f0.origin))
+          << before.actions[k].id;
+      EXPECT_LT(glm::length(a.position(f0.zone.centre.x, f0.zone.centre.y) -
+                            b.position(f1.zone.centre.x, f1.zone.centre.y)),
+                tolerance(f0.zone.centre));
+      const double r0 = axis == IsoAxis::U ? f0.zone.radii.x : f0.zone.radii.y;
+      const double r1 = axis == IsoAxis::U ? f1.zone.radii.x : f1.zone.radii.y;
+      EXPECT_GE(r1, r0 - 1e-12);
+      EXPECT_LE(r1, 2.0 * r0 + 1e-12);
+    }
+    EXPECT_TRUE(validateMask(mask).ok());
+  }
 }
 
 }  // namespace

@@ -132,3 +132,70 @@ TEST(MaskIo, SaveIsAtomicAndLeavesNoTemporaryFiles) {
 
 }  // namespace
 }  // namespace mimic
+
+namespace mimic {
+namespace {
+
+Json refJson() { return Json::parse(serializeMask(referenceMask())); }
+
+TEST(MaskIoActions, ActionsSkinAndExpressionsRoundTrip) {
+  const WrinkleMask& a = referenceMask();
+  ASSERT_EQ(a.actions.size(), 28u);
+  Expected<WrinkleMask> b = parseMask(serializeMask(a), "round trip");
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  ASSERT_EQ(b->actions.size(), a.actions.size());
+  for (size_t k = 0; k < a.actions.size(); ++k) {
+    EXPECT_EQ(b->actions[k].id, a.actions[k].id);
+    ASSERT_EQ(b->actions[k].fields.size(), a.actions[k].fields.size());
+    const ForceField &fa = a.actions[k].fields[0], &fb = b->actions[k].fields[0];
+    EXPECT_EQ(fa.type, fb.type);
+    EXPECT_EQ(fa.origin, fb.origin);
+    EXPECT_EQ(fa.zone.radii, fb.zone.radii);
+    EXPECT_EQ(fa.strength, fb.strength);
+  }
+  EXPECT_EQ(b->skin.size(), a.skin.size());
+  EXPECT_EQ(b->expressions.size(), 7u);
+}
+
+TEST(MaskIoActions, BadActionsAreReportedWithTheirPath) {
+  Json j = refJson();
+  j["actions"][3]["fields"][0]["type"] = "twist";
+  EXPECT_NE(parseError(j).message.find("/actions/3/fields/0/type"), std::string::npos);
+  j = refJson();
+  j["actions"][0]["fields"][0].erase("origin");
+  EXPECT_NE(parseError(j).message.find("/actions/0/fields/0/origin"), std::string::npos);
+  j = refJson();
+  j["actions"][2]["fields"][0]["zone"]["radii"] = {0.0, 1.0};
+  EXPECT_NE(parseError(j).message.find("zone radii"), std::string::npos);
+  j = refJson();
+  j["actions"][5]["fields"][0]["strength"] = -4;
+  EXPECT_NE(parseError(j).message.find("strength"), std::string::npos);
+  j = refJson();
+  j["actions"][1]["id"] = j["actions"][0]["id"];
+  EXPECT_NE(parseError(j).message.find("used twice"), std::string::npos);
+  j = refJson();
+  j["expressions"]["surprise"]["jaw_wiggle"] = 1.0;
+  EXPECT_NE(parseError(j).message.find("jaw_wiggle"), std::string::npos);
+  j = refJson();
+  j["expressions"]["surprise"]["jaw_open"] = 7.0;
+  EXPECT_NE(parseError(j).message.find("[0, 2]"), std::string::npos);
+  j = refJson();
+  j["wrinkles"][0]["actions"] = {"frontalis_typo"};
+  EXPECT_NE(parseError(j).message.find("frontalis_typo"), std::string::npos);
+  j = refJson();
+  j["skin"][0]["stiffness"] = 0.0;
+  EXPECT_NE(parseError(j).message.find("stiffness"), std::string::npos);
+}
+
+TEST(MaskIoActions, AMaskWithoutActionsStillLoads) {
+  Json j = refJson();
+  j.erase("actions");
+  j.erase("expressions");
+  for (Json& w : j["wrinkles"]) w["actions"] = Json::array({"anything"});
+  Expected<WrinkleMask> m = parseMask(j.dump(), "old.json");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_TRUE(m->actions.empty());
+}
+
+}  // namespace
+}  // namespace mimic

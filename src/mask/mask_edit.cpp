@@ -224,10 +224,26 @@ Expected<int> insertKnotLineInPlace(WrinkleMask& mask, IsoAxis axis, double at) 
       if (w.to > p) ++w.to;
     }
   }
-  for (CharacteristicPoint& c : mask.points) {
-    double& x = axis == IsoAxis::U ? c.uv.x : c.uv.y;
+  const auto remapUv = [&](glm::dvec2& uv) {
+    double& x = axis == IsoAxis::U ? uv.x : uv.y;
     x = remapParameter(x, at);
-  }
+  };
+  // A zone keeps its extent on the surface: its radius becomes the remapped half-span.
+  const auto remapZone = [&](MaskZone& z) {
+    double& c = axis == IsoAxis::U ? z.centre.x : z.centre.y;
+    double& r = axis == IsoAxis::U ? z.radii.x : z.radii.y;
+    const double lo = remapParameter(c - r, at), hi = remapParameter(c + r, at);
+    c = remapParameter(c, at);
+    r = 0.5 * (hi - lo);
+  };
+  for (CharacteristicPoint& c : mask.points) remapUv(c.uv);
+  for (FacialAction& a : mask.actions)
+    for (ForceField& f : a.fields) {
+      remapUv(f.origin);
+      remapUv(f.insertion);
+      remapZone(f.zone);
+    }
+  for (SkinZone& z : mask.skin) remapZone(z.zone);
   return p + 1;
 }
 

@@ -86,6 +86,131 @@ void readPoints(JsonReader& r, const Json& root, WrinkleMask* mask) {
   }
 }
 
+bool readUv(JsonReader& r, const Json& j, const std::string& at, const char* key, glm::dvec2* uv) {
+  const auto it = j.find(key);
+  if (it == j.end()) {
+    r.fail(JsonReader::path(at, key), "is missing");
+    return false;
+  }
+  double v[2];
+  if (!r.vector(*it, JsonReader::path(at, key), 2, v)) return false;
+  *uv = glm::dvec2(v[0], v[1]);
+  return true;
+}
+
+void readZone(JsonReader& r, const Json& j, const std::string& at, MaskZone* z) {
+  const Json* zone = r.object(j, at, "zone");
+  if (!zone) return;
+  const std::string zat = JsonReader::path(at, "zone");
+  readUv(r, *zone, zat, "centre", &z->centre);
+  readUv(r, *zone, zat, "radii", &z->radii);
+  z->inner = r.number(*zone, zat, "inner", 0.0, false);
+}
+
+void readField(JsonReader& r, const Json& j, const std::string& at, ForceField* f) {
+  if (!j.is_object()) {
+    r.fail(at, "must be an object");
+    return;
+  }
+  const std::string type = r.string(j, at, "type", "linear");
+  if (auto t = forceTypeFromString(type))
+    f->type = *t;
+  else
+    r.fail(JsonReader::path(at, "type"),
+           "must be one of linear, sheet, sphincter, pucker, jaw, lid, line, pressure");
+  readUv(r, j, at, "origin", &f->origin);
+  readUv(r, j, at, "insertion", &f->insertion);
+  readZone(r, j, at, &f->zone);
+  f->strength = r.number(j, at, "strength", 0.0);
+  f->param = r.number(j, at, "param", 0.0, false);
+}
+
+void readActions(JsonReader& r, const Json& root, WrinkleMask* mask) {
+  const Json* acts = r.array(root, "", "actions", false);
+  if (!acts) return;
+  for (size_t k = 0; k < acts->size(); ++k) {
+    const std::string at = JsonReader::path("/actions", k);
+    const Json& j = (*acts)[k];
+    if (!j.is_object()) {
+      r.fail(at, "must be an object");
+      continue;
+    }
+    FacialAction a;
+    a.id = r.string(j, at, "id", "");
+    a.muscle = r.string(j, at, "muscle", "");
+    a.side = r.string(j, at, "side", "", false);
+    a.facs = r.string(j, at, "facs", "", false);
+    if (const Json* fs = r.array(j, at, "fields")) {
+      a.fields.resize(fs->size());
+      for (size_t f = 0; f < fs->size(); ++f)
+        readField(r, (*fs)[f], JsonReader::path(JsonReader::path(at, "fields"), f), &a.fields[f]);
+    }
+    mask->actions.push_back(std::move(a));
+  }
+}
+
+void readSkin(JsonReader& r, const Json& root, WrinkleMask* mask) {
+  const Json* zones = r.array(root, "", "skin", false);
+  if (!zones) return;
+  for (size_t k = 0; k < zones->size(); ++k) {
+    const std::string at = JsonReader::path("/skin", k);
+    const Json& j = (*zones)[k];
+    if (!j.is_object()) {
+      r.fail(at, "must be an object");
+      continue;
+    }
+    SkinZone z;
+    z.id = r.string(j, at, "id", "");
+    readZone(r, j, at, &z.zone);
+    z.stiffness = r.number(j, at, "stiffness", 1.0);
+    mask->skin.push_back(std::move(z));
+  }
+}
+
+void readExpressions(JsonReader& r, const Json& root, WrinkleMask* mask) {
+  const Json* exprs = r.object(root, "", "expressions", false);
+  if (!exprs) return;
+  for (auto it = exprs->begin(); it != exprs->end(); ++it) {
+    const std::string at = JsonReader::path("/expressions", it.key());
+    if (!it.value().is_object()) {
+      r.fail(at, "must be an object of action amplitudes");
+      continue;
+    }
+    Expression e{it.key(), {}};
+    for (auto a = it.value().begin(); a != it.value().end(); ++a)
+      e.amplitudes.emplace_back(a.key(), r.number(it.value(), at, a.key().c_str(), 0.0));
+    mask->expressions.push_back(std::move(e));
+  }
+}
+
+Json uvJson(glm::dvec2 uv) {
+  return Json::array({uv.x, uv.y});
+}
+
+Json zoneJson(const MaskZone& z) {
+  return {{"centre", uvJson(z.centre)}, {"radii", uvJson(z.radii)}, {"inner", z.inner}};
+}
+
+Json actionsJson(const WrinkleMask& mask) {
+  Json acts = Json::array();
+  for (const FacialAction& a : mask.actions) {
+    Json fields = Json::array();
+    for (const ForceField& f : a.fields)
+      fields.push_back({{"type", toString(f.type)},
+                        {"origin", uvJson(f.origin)},
+                        {"insertion", uvJson(f.insertion)},
+                        {"zone", zoneJson(f.zone)},
+                        {"strength", f.strength},
+                        {"param", f.param}});
+    acts.push_back({{"id", a.id},
+                    {"muscle", a.muscle},
+                    {"side", a.side},
+                    {"facs", a.facs},
+                    {"fields", std::move(fields)}});
+  }
+  return acts;
+}
+
 }  // namespace
 
 Expected<WrinkleMask> parseMask(const std::string& text, const std::string& sourceName) {
@@ -115,6 +240,9 @@ Expected<WrinkleMask> parseMask(const std::string& text, const std::string& sour
     }
   }
   readPoints(r, root, &mask);
+  readActions(r, root, &mask);
+  readSkin(r, root, &mask);
+  readExpressions(r, root, &mask);
   if (!r.ok()) return r.summary();
   if (Status st = validateMask(mask); !st) return withContext(st.error(), sourceName);
   return mask;
@@ -152,6 +280,22 @@ std::string serializeMask(const WrinkleMask& mask) {
   Json cps = Json::object();
   for (const CharacteristicPoint& p : mask.points) cps[p.id] = {p.uv.x, p.uv.y};
   root["points"] = std::move(cps);
+  if (!mask.actions.empty()) root["actions"] = actionsJson(mask);
+  if (!mask.skin.empty()) {
+    Json zones = Json::array();
+    for (const SkinZone& z : mask.skin)
+      zones.push_back({{"id", z.id}, {"zone", zoneJson(z.zone)}, {"stiffness", z.stiffness}});
+    root["skin"] = std::move(zones);
+  }
+  if (!mask.expressions.empty()) {
+    Json exprs = Json::object();
+    for (const Expression& e : mask.expressions) {
+      Json amps = Json::object();
+      for (const auto& [action, amount] : e.amplitudes) amps[action] = amount;
+      exprs[e.id] = std::move(amps);
+    }
+    root["expressions"] = std::move(exprs);
+  }
   return root.dump(1) + "\n";
 }
 

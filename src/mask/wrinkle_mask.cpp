@@ -3,6 +3,8 @@
 #include <cmath>
 #include <set>
 
+#include <glm/geometric.hpp>
+
 namespace mimic {
 
 const char* toString(BulgeKind kind) {
@@ -13,6 +15,56 @@ std::optional<BulgeKind> bulgeKindFromString(const std::string& s) {
   if (s == "symmetric") return BulgeKind::Symmetric;
   if (s == "asymmetric") return BulgeKind::Asymmetric;
   return std::nullopt;
+}
+
+const char* toString(ForceType type) {
+  switch (type) {
+    case ForceType::Linear:
+      return "linear";
+    case ForceType::Sheet:
+      return "sheet";
+    case ForceType::Sphincter:
+      return "sphincter";
+    case ForceType::Pucker:
+      return "pucker";
+    case ForceType::Jaw:
+      return "jaw";
+    case ForceType::Lid:
+      return "lid";
+    case ForceType::Line:
+      return "line";
+    case ForceType::Pressure:
+      return "pressure";
+  }
+  return "linear";
+}
+
+std::optional<ForceType> forceTypeFromString(const std::string& s) {
+  for (ForceType t : {ForceType::Linear, ForceType::Sheet, ForceType::Sphincter, ForceType::Pucker,
+                      ForceType::Jaw, ForceType::Lid, ForceType::Line, ForceType::Pressure})
+    if (s == toString(t)) return t;
+  return std::nullopt;
+}
+
+double zoneWeight(const MaskZone& zone, glm::dvec2 uv) {
+  const glm::dvec2 q = (uv - zone.centre) / zone.radii;
+  const double r = std::sqrt(q.x * q.x + q.y * q.y);
+  if (r >= 1.0) return 0.0;
+  if (r <= zone.inner) return 1.0;
+  const double s = (r - zone.inner) / (1.0 - zone.inner);
+  return 1.0 - s * s * (3.0 - 2.0 * s);
+}
+
+const FacialAction* WrinkleMask::findAction(const std::string& id) const {
+  for (const FacialAction& a : actions)
+    if (a.id == id) return &a;
+  return nullptr;
+}
+
+const Expression* WrinkleMask::findExpression(const std::string& id) const {
+  for (const Expression& e : expressions)
+    if (e.id == id) return &e;
+  return nullptr;
 }
 
 const Wrinkle* WrinkleMask::findWrinkle(const std::string& id) const {
@@ -94,6 +146,89 @@ Status checkWrinkle(const WrinkleMask& mask, const Wrinkle& w) {
   return {};
 }
 
+bool insideDomain(const ControlGrid& g, glm::dvec2 uv) {
+  return std::isfinite(uv.x) && std::isfinite(uv.y) && uv.x >= 0 && uv.x <= g.patchesU() &&
+         uv.y >= 0 && uv.y <= g.patchesV();
+}
+
+Status checkZone(const ControlGrid& g, const MaskZone& z, const std::string& where) {
+  if (!insideDomain(g, z.centre)) return Error{where + ": zone centre lies outside the domain"};
+  if (!(z.radii.x > 1e-3 && z.radii.y > 1e-3 && z.radii.x <= 1e3 && z.radii.y <= 1e3))
+    return Error{where + ": zone radii must be in (0.001, 1000]"};
+  if (!(z.inner >= 0.0 && z.inner < 1.0)) return Error{where + ": zone inner must be in [0, 1)"};
+  return {};
+}
+
+Status checkField(const ControlGrid& g, const ForceField& f, const std::string& where) {
+  if (!insideDomain(g, f.origin) || !insideDomain(g, f.insertion))
+    return Error{where + ": origin and insertion must lie inside the parameter domain"};
+  if (Status st = checkZone(g, f.zone, where); !st) return st;
+  if (!(f.strength >= 0.0 && f.strength <= 1e5))
+    return Error{where + ": strength must be in [0, 100000]"};
+  double maxParam = 0.0;
+  switch (f.type) {
+    case ForceType::Jaw:
+      maxParam = 60.0;
+      break;  // degrees of opening
+    case ForceType::Pucker:
+      maxParam = 10.0;
+      break;  // forward push per unit of contraction
+    case ForceType::Lid:
+      maxParam = 1.0;
+      break;  // the lower lid's share
+    default:
+      maxParam = 1e3;
+      break;  // unused
+  }
+  if (!(f.param >= 0.0 && f.param <= maxParam))
+    return Error{where + ": param must be in [0, " + std::to_string(int(maxParam)) + "] for a " +
+                 toString(f.type) + " field"};
+  const bool needsTwoPoints = f.type == ForceType::Linear || f.type == ForceType::Sheet ||
+                              f.type == ForceType::Jaw || f.type == ForceType::Line;
+  if (needsTwoPoints && glm::length(f.origin - f.insertion) < 1e-6)
+    return Error{where + ": origin and insertion coincide"};
+  return {};
+}
+
+Status checkActions(const WrinkleMask& mask) {
+  std::set<std::string> ids;
+  for (const FacialAction& a : mask.actions) {
+    const std::string where = "action '" + a.id + "'";
+    if (a.id.empty()) return Error{"an action has an empty id"};
+    if (!ids.insert(a.id).second) return Error{"action id '" + a.id + "' is used twice"};
+    if (a.side != "l" && a.side != "r" && !a.side.empty())
+      return Error{where + ": side must be \"l\", \"r\" or \"\""};
+    if (a.fields.empty() || a.fields.size() > 16)
+      return Error{where + ": needs between 1 and 16 force fields"};
+    for (size_t k = 0; k < a.fields.size(); ++k)
+      if (Status st = checkField(mask.grid, a.fields[k], where + " field " + std::to_string(k));
+          !st)
+        return st;
+  }
+  for (const SkinZone& z : mask.skin) {
+    if (Status st = checkZone(mask.grid, z.zone, "skin zone '" + z.id + "'"); !st) return st;
+    if (!(z.stiffness >= 0.01 && z.stiffness <= 100.0))
+      return Error{"skin zone '" + z.id + "': stiffness must be in [0.01, 100]"};
+  }
+  ids.clear();
+  for (const Expression& e : mask.expressions) {
+    if (e.id.empty()) return Error{"an expression has an empty id"};
+    if (!ids.insert(e.id).second) return Error{"expression id '" + e.id + "' is used twice"};
+    for (const auto& [action, amount] : e.amplitudes) {
+      if (!mask.findAction(action))
+        return Error{"expression '" + e.id + "' uses unknown action '" + action + "'"};
+      if (!(amount >= 0.0 && amount <= kMaxActionAmplitude))
+        return Error{"expression '" + e.id + "': amplitude of '" + action + "' must be in [0, 2]"};
+    }
+  }
+  if (!mask.actions.empty())
+    for (const Wrinkle& w : mask.wrinkles)
+      for (const std::string& action : w.actions)
+        if (!mask.findAction(action))
+          return Error{"wrinkle '" + w.id + "' names unknown action '" + action + "'"};
+  return {};
+}
+
 }  // namespace
 
 Status validateMask(const WrinkleMask& mask) {
@@ -122,7 +257,7 @@ Status validateMask(const WrinkleMask& mask) {
         p.uv.y < 0 || p.uv.y > g.patchesV())
       return Error{"point '" + p.id + "' lies outside the parameter domain"};
   }
-  return {};
+  return checkActions(mask);
 }
 
 glm::dvec2 wrinkleStartUv(const Wrinkle& w) {

@@ -199,6 +199,8 @@ def locate(grid, nu, nv, target):
         cv = point_to_chart(evaluate(grid, nu, nv, u, min(v + h, vmax)))
         j = [[(cu[0] - c[0]) / h, (cv[0] - c[0]) / h], [(cu[1] - c[1]) / h, (cv[1] - c[1]) / h]]
         det = j[0][0] * j[1][1] - j[0][1] * j[1][0]
+        if det == 0:  # clamped at the border: the best grid point is the answer
+            break
         du = (j[1][1] * r[0] - j[0][1] * r[1]) / det
         dv = (-j[1][0] * r[0] + j[0][0] * r[1]) / det
         u = min(max(u - du, 0.0), umax)
@@ -264,11 +266,11 @@ def wrinkles():
                            f"levator_anguli_oris_{side}"], 6.0, 1.2))
     for side, sg in (("l", 1), ("r", -1)):
         w.append(vertical(f"marionette_{side}", sg * 19, -96, -68.5, asym,
-                          [f"depressor_anguli_oris_{side}", "mentalis"], 5.0, 0.8))
-    w.append(horizontal("mentolabial", -82, -14, 14, sym, ["mentalis", "orbicularis_oris"], 4.0))
+                          ["mentalis", f"zygomatic_major_{side}"], 5.0, 0.8))
+    w.append(horizontal("mentolabial", -82, -14, 14, sym, ["mentalis", "orbicularis_oris_tighten"], 4.0))
     for side, sg in (("l", 1), ("r", -1)):
         w.append(vertical(f"perioral_upper_{side}", sg * 6.5, -61.5, -53, sym,
-                          ["orbicularis_oris"], 2.5, 0.6))
+                          ["orbicularis_oris_tighten", "orbicularis_oris_pucker"], 2.5, 0.6))
     return w
 
 
@@ -281,6 +283,171 @@ POINTS = {
     "forehead_top": (0, 72), "temple_l": (68, 15), "temple_r": (-68, 15),
     "jaw_angle_l": (108, -82), "jaw_angle_r": (-108, -82),
 }
+
+
+# ---------------------------------------------------------------------------------------------
+# Facial actions (paper section 4): each is one muscle's force field, placed in chart
+# millimetres on the subject's left (mirrored for the right) and stored in (u, v), so that it
+# follows the mask onto any face. docs/muscles.md gives each force type's formula.
+#   origin, insertion: chart points (s, y); zone: centre (s, y), radii (mm across, mm up),
+#   inner fraction of full weight; strength: peak force per node (g mm / s^2), or for the jaw
+#   the stiffness (g / s^2) that drives the skin toward the rotated jaw (equal to the skin's
+#   rest feedback, the rest position then moves with the bone); param: type-specific.
+
+ACTIONS = [
+    # id, muscle, side, FACS, type, origin, insertion, zone centre, zone radii, inner,
+    # strength, param
+    ("frontalis_inner", "frontalis", "AU1", "sheet", (12, 70), (12, 17), (12, 42), (16, 30),
+     0.75, 150.0, 0.0),
+    ("frontalis_outer", "frontalis", "AU2", "sheet", (40, 68), (40, 15), (40, 40), (16, 28),
+     0.75, 150.0, 0.0),
+    ("corrugator", "corrugator", "AU4", "linear", (4, 11), (22, 19), (15, 17), (14, 9), 0.3,
+     170.0, 0.0),
+    ("orbicularis_oculi_orbital", "orbicularis_oculi", "AU6", "sphincter", (32, 0), (32, 0),
+     (32, 0), (34, 28), 0.0, 260.0, 0.0),
+    ("orbicularis_oculi_palpebral", "orbicularis_oculi", "AU7", "lid", (32, 0), (32, 0),
+     (32, 0), (17, 12), 0.25, 160.0, 0.3),
+    # The skin beside the nasal bridge bunches toward a line on its own side of the nose.
+    ("nasalis", "nasalis", "AU39", "line", (6, -8), (6, -40), (12, -27), (9, 14), 0.3, 150.0,
+     0.0),
+    ("levator_labii_alaeque", "levator_labii_alaeque", "AU9", "linear", (9, 4), (18, -46),
+     (16, -43), (9, 11), 0.3, 200.0, 0.0),
+    ("levator_labii", "levator_labii", "AU10", "linear", (28, -20), (14, -57), (14, -56),
+     (11, 8), 0.3, 200.0, 0.0),
+    ("zygomatic_minor", "zygomatic_minor", "AU11", "linear", (50, -20), (20, -58), (21, -57),
+     (10, 8), 0.3, 200.0, 0.0),
+    ("zygomatic_major", "zygomatic_major", "AU12", "linear", (72, -26), (27, -65), (27, -65),
+     (14, 11), 0.3, 260.0, 0.0),
+    ("levator_anguli_oris", "levator_anguli_oris", "AU13", "linear", (30, -36), (27, -63),
+     (27, -64), (10, 9), 0.3, 220.0, 0.0),
+]
+MIDLINE_ACTIONS = [
+    ("procerus", "procerus", "AU4", "linear", (0, -10), (0, 15), (0, 14), (9, 9), 0.3, 160.0,
+     0.0),
+    ("mentalis", "mentalis", "AU17", "linear", (0, -74), (0, -97), (0, -92), (18, 12), 0.3,
+     220.0, 0.0),
+    ("orbicularis_oris_pucker", "orbicularis_oris", "AU18", "pucker", (0, -66), (0, -66),
+     (0, -66), (42, 18), 0.3, 260.0, 3.0),
+    ("orbicularis_oris_tighten", "orbicularis_oris", "AU23", "sphincter", (0, -66), (0, -66),
+     (0, -66), (42, 17), 0.3, 260.0, 0.0),
+    # The jaw turns about the axis through both temporomandibular joints; its zone is the band
+    # below the mouth line (radii: lateral extent, half-height of the band across the lips).
+    ("jaw_open", "masseter", "AU26", "jaw", (112, -28), (-112, -28), (0, -66), (140, 5), 0.0,
+     20.0, 16.0),
+    ("jaw_clench", "masseter", "AU31", "pressure", (96, -70), (96, -70), (96, -70), (16, 20),
+     0.3, 500.0, 0.0),
+]
+
+# Skin stiffness over the face (paper section 4: "sprung objects" need not be uniform): thin
+# eyelids and lips give, the nose is stiff. stiffness multiplies the springs' k.
+SKIN_ZONES = [
+    ("eyelid", (32, 0), (16, 9), 0.4, 0.35),
+    ("nose", (0, -25), (9, 22), 0.5, 2.5),
+    ("lips", (0, -66), (28, 10), 0.3, 0.7),
+]
+
+# The paper's expressions (figures 10-16) as action amplitudes in [0, 1].
+def both(amps):
+    out = {}
+    for k, v in amps.items():
+        out[k + "_l"] = v
+        out[k + "_r"] = v
+    return out
+
+
+EXPRESSIONS = {
+    "neutral": {},
+    "disgust": {**both({"levator_labii_alaeque": 1.0, "levator_labii": 0.6, "nasalis": 0.6,
+                        "corrugator": 0.5, "orbicularis_oculi_orbital": 0.3}),
+                "procerus": 0.6, "mentalis": 0.3},
+    "surprise": {**both({"frontalis_inner": 1.0, "frontalis_outer": 0.9}), "jaw_open": 0.45},
+    "happiness_1": both({"zygomatic_major": 0.8, "orbicularis_oculi_orbital": 0.4}),
+    "happiness_2": {**both({"zygomatic_major": 1.0, "zygomatic_minor": 0.5,
+                            "levator_anguli_oris": 0.5, "orbicularis_oculi_orbital": 0.8,
+                            "levator_labii": 0.3}), "jaw_open": 0.35},
+    "scepticism": {"frontalis_outer_l": 1.0, "frontalis_inner_l": 0.5, "corrugator_r": 0.7,
+                   "orbicularis_oculi_orbital_r": 0.3, "zygomatic_major_l": 0.3,
+                   "mentalis": 0.3},
+    "really": {**both({"frontalis_inner": 0.8, "corrugator": 0.3}), "mentalis": 0.7,
+               "orbicularis_oris_tighten": 0.5},
+}
+
+
+def chart_metric(grid, nu, nv, uv):
+    """Millimetres of chart per unit of u and of v at uv (for zone radii)."""
+    h = 1e-3
+    u, v = uv
+    c = point_to_chart(evaluate(grid, nu, nv, u, v))
+    cu = point_to_chart(evaluate(grid, nu, nv, u + h, v))
+    cv = point_to_chart(evaluate(grid, nu, nv, u, v + h))
+    return abs(cu[0] - c[0]) / h, abs(cv[1] - c[1]) / h
+
+
+def mirror_uv(nu, uv):
+    return [round(nu - 3 - uv[0], 6), uv[1]]
+
+
+def zone_json(grid, nu, nv, centre, radii, inner):
+    c = locate(grid, nu, nv, centre)
+    if centre[0] == 0:
+        c[0] = round((nu - 3) / 2.0, 6)
+    mu, mv = chart_metric(grid, nu, nv, c)
+    return {"centre": c, "radii": [round(radii[0] / mu, 4), round(radii[1] / mv, 4)],
+            "inner": inner}
+
+
+def mirror_zone(nu, z):
+    return {"centre": mirror_uv(nu, z["centre"]), "radii": z["radii"], "inner": z["inner"]}
+
+
+def located(grid, nu, nv, target):
+    uv = locate(grid, nu, nv, target)
+    if target[0] == 0:
+        uv[0] = round((nu - 3) / 2.0, 6)
+    return uv
+
+
+def field(grid, nu, nv, kind, o, i, zc, zr, inner, strength, param):
+    return {"type": kind, "origin": located(grid, nu, nv, o),
+            "insertion": located(grid, nu, nv, i),
+            "zone": zone_json(grid, nu, nv, zc, zr, inner), "strength": strength,
+            "param": param}
+
+
+def mirror_field(nu, f):
+    return dict(f, origin=mirror_uv(nu, f["origin"]), insertion=mirror_uv(nu, f["insertion"]),
+                zone=mirror_zone(nu, f["zone"]))
+
+
+def actions(grid, nu, nv):
+    """Each action is a group of force fields (usually one)."""
+    out = []
+    for aid, muscle, facs, kind, o, i, zc, zr, inner, strength, param in ACTIONS:
+        f = field(grid, nu, nv, kind, o, i, zc, zr, inner, strength, param)
+        for side, fs in (("l", f), ("r", mirror_field(nu, f))):
+            out.append({"id": f"{aid}_{side}", "muscle": muscle, "side": side, "facs": facs,
+                        "fields": [fs]})
+    for aid, muscle, facs, kind, o, i, zc, zr, inner, strength, param in MIDLINE_ACTIONS:
+        f = field(grid, nu, nv, kind, o, i, zc, zr, inner, strength, param)
+        if kind == "jaw":  # the two joints are mirror images of each other
+            f["insertion"] = mirror_uv(nu, f["origin"])
+        fields = [f]
+        if o[0] != 0 and kind != "jaw":  # a paired muscle acting as one (both masseters)
+            fields.append(mirror_field(nu, f))
+        out.append({"id": aid, "muscle": muscle, "side": "", "facs": facs, "fields": fields})
+    return out
+
+
+def skin_zones(grid, nu, nv):
+    out = []
+    for zid, c, r, inner, k in SKIN_ZONES:
+        z = zone_json(grid, nu, nv, c, r, inner)
+        if c[0] == 0:
+            out.append({"id": zid, "zone": z, "stiffness": k})
+        else:
+            out.append({"id": zid + "_l", "zone": z, "stiffness": k})
+            out.append({"id": zid + "_r", "zone": mirror_zone(nu, z), "stiffness": k})
+    return out
 
 
 def build():
@@ -320,6 +487,9 @@ def build():
                  "points": [[round(c, 4) for c in p] for p in grid]},
         "wrinkles": wrinkles(),
         "points": points,
+        "actions": actions(grid, nu, nv),
+        "skin": skin_zones(grid, nu, nv),
+        "expressions": EXPRESSIONS,
     }
 
 
