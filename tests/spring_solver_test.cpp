@@ -88,6 +88,7 @@ TEST(SpringSolver, UniformForceTranslatesByForceOverRestStiffness) {
   const TriMesh mesh = grid(12, 10);
   SpringSolverOptions so;
   so.damping = 1.0f;
+  so.restNormalStiffness = 0.0f;
   SpringSolver solver = makeSolver(mesh, {}, so);
   const glm::vec3 f(0.5f, -1.0f, 2.0f);
   ASSERT_TRUE(solver.setExternalForces(std::vector<glm::vec3>(mesh.vertexCount(), f)).ok());
@@ -102,6 +103,7 @@ TEST(SpringSolver, InternalForcesConserveMomentum) {
   SpringSolverOptions so;
   so.damping = 0.0f;
   so.restStiffness = 0.0f;
+  so.restNormalStiffness = 0.0f;
   SpringSolver solver = makeSolver(mesh, {}, so);
   std::mt19937 rng(1);
   std::normal_distribution<float> n(0.0f, 0.3f);
@@ -203,7 +205,30 @@ TEST(SpringSolver, MirroredForcesGiveMirroredShapes) {
       EXPECT_NEAR(p.z, q.z, 1e-3f);
       moved = std::max(moved, glm::length(p - mesh.positions[size_t(jj * c + ii)]));
     }
-  EXPECT_GT(moved, 0.5f);
+  EXPECT_GT(moved, 0.2f);
+}
+
+// The rest feedback is stiffer along the rest normal: with every normal along +z, a uniform
+// force moves the sheet by f_t / k_r in the plane and f_n / (k_r + k_n) along z.
+TEST(SpringSolver, RestFeedbackIsStifferAlongTheRestNormal) {
+  TriMesh mesh = grid(12, 10);
+  mesh.normals.assign(mesh.vertexCount(), glm::vec3(0.0f, 0.0f, 1.0f));
+  SpringSolverOptions so;
+  so.damping = 1.0f;
+  SpringSolver solver = makeSolver(mesh, {}, so);
+  const glm::vec3 f(0.5f, -1.0f, 2.0f);
+  ASSERT_TRUE(solver.setExternalForces(std::vector<glm::vec3>(mesh.vertexCount(), f)).ok());
+  for (int k = 0; k < 300; ++k) solver.advance(1.0f / 30.0f);
+  const glm::vec3 expected(f.x / so.restStiffness, f.y / so.restStiffness,
+                           f.z / (so.restStiffness + so.restNormalStiffness));
+  const auto p = solver.positions();
+  for (size_t i = 0; i < p.size(); ++i)
+    EXPECT_LT(glm::length(p[i] - mesh.positions[i] - expected), 1e-4f);
+  // The energy counts the normal feedback: 1/2 k_n (n.d)^2 per vertex on top.
+  const double perVertex = 0.5 * so.restStiffness * glm::dot(expected, expected) +
+                           0.5 * so.restNormalStiffness * expected.z * expected.z;
+  EXPECT_NEAR(solver.springEnergy(), perVertex * double(mesh.vertexCount()),
+              1e-3 * perVertex * double(mesh.vertexCount()));
 }
 
 TEST(SpringSolver, ResultDoesNotDependOnTheMeshVertexOrder) {

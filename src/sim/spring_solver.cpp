@@ -137,6 +137,16 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
     m.restZ[i] = p.z;
   }
   m.mass.assign(nv, o.vertexMass);
+  const std::vector<glm::vec3> normals = mesh.normals.size() == nv
+                                             ? mesh.normals
+                                             : computeVertexNormals(mesh.positions, mesh.triangles);
+  m.normal.resize(3 * nv);
+  for (size_t i = 0; i < nv; ++i) {
+    const glm::vec3& n = normals[m.order[i]];
+    const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+    const float inv = len > 0.0f && std::isfinite(len) ? 1.0f / len : 0.0f;
+    for (int c = 0; c < 3; ++c) m.normal[3 * i + size_t(c)] = n[c] * inv;
+  }
 
   const auto scale = [&](uint32_t meshVertex) {
     return o.stiffnessScale.empty() ? 1.0f : o.stiffnessScale[meshVertex];
@@ -186,6 +196,8 @@ Status SpringSolverOptions::validate() const {
     return Error{"damping must be in [0, 1e9]"};
   if (!std::isfinite(restStiffness) || restStiffness < 0 || restStiffness > 1e9f)
     return Error{"rest stiffness must be in [0, 1e9]"};
+  if (!std::isfinite(restNormalStiffness) || restNormalStiffness < 0 || restNormalStiffness > 1e9f)
+    return Error{"rest normal stiffness must be in [0, 1e9]"};
   if (!std::isfinite(safety) || safety <= 0 || safety > 1) return Error{"safety must be in (0, 1]"};
   if (maxSubsteps < 1 || maxSubsteps > 10000000) return Error{"max substeps must be in [1, 1e7]"};
   return {};
@@ -202,6 +214,8 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
     rest_[3 * i + 2] = model_.restZ[i];
   }
   pos_ = rest_;
+  normal_ = model_.normal;
+  if (normal_.size() != 3 * n) normal_.assign(3 * n, 0.0f);
   for (auto* v : {&vel_, &force_, &external_}) v->assign(3 * n, 0.0f);
   invMass_.resize(n);
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
@@ -222,7 +236,9 @@ void SpringSolver::computeStableStep() {
   }
   double lambda = 0.0;
   for (size_t i = 0; i < ksum.size(); ++i)
-    lambda = std::max(lambda, (2.0 * ksum[i] + options_.restStiffness) / model_.mass[i]);
+    lambda =
+        std::max(lambda, (2.0 * ksum[i] + options_.restStiffness + options_.restNormalStiffness) /
+                             model_.mass[i]);
   stableDt_ = lambda > 0.0 ? float(options_.safety * 2.0 / std::sqrt(lambda)) : 1.0f;
 }
 
@@ -257,7 +273,16 @@ void SpringSolver::step(float dt) {
   float* __restrict x = pos_.data();
   const float* __restrict ext = external_.data();
   const float* __restrict rest = rest_.data();
-  for (size_t i = 0; i < 3 * n; ++i) f[i] = ext[i] + kr * (rest[i] - x[i]);
+  const float* __restrict nrm = normal_.data();
+  const float kn = options_.restNormalStiffness;
+  for (size_t i = 0; i < n; ++i) {
+    const size_t j = 3 * i;
+    const float dx = rest[j] - x[j], dy = rest[j + 1] - x[j + 1], dz = rest[j + 2] - x[j + 2];
+    const float along = kn * (nrm[j] * dx + nrm[j + 1] * dy + nrm[j + 2] * dz);
+    f[j] = ext[j] + kr * dx + along * nrm[j];
+    f[j + 1] = ext[j + 1] + kr * dy + along * nrm[j + 1];
+    f[j + 2] = ext[j + 2] + kr * dz + along * nrm[j + 2];
+  }
   const uint32_t* __restrict sa = model_.springA.data();
   const uint32_t* __restrict sb = model_.springB.data();
   const float* __restrict k = model_.stiffness.data();
@@ -350,6 +375,14 @@ double SpringSolver::kineticEnergy() const {
   return e;
 }
 
+double SpringSolver::maxSpeed() const {
+  double v2 = 0.0;
+  for (size_t i = 0; i + 2 < vel_.size(); i += 3)
+    v2 = std::max(v2, double(vel_[i]) * vel_[i] + double(vel_[i + 1]) * vel_[i + 1] +
+                          double(vel_[i + 2]) * vel_[i + 2]);
+  return std::sqrt(v2);
+}
+
 double SpringSolver::springEnergy() const {
   double e = 0.0;
   for (size_t s = 0; s < model_.springCount(); ++s) {
@@ -361,6 +394,12 @@ double SpringSolver::springEnergy() const {
   for (size_t i = 0; i < pos_.size(); ++i) {
     const double d = pos_[i] - rest_[i];
     e += 0.5 * options_.restStiffness * d * d;
+  }
+  for (size_t i = 0; i + 2 < pos_.size(); i += 3) {
+    double along = 0.0;
+    for (int c = 0; c < 3; ++c)
+      along += double(normal_[i + size_t(c)]) * (pos_[i + size_t(c)] - rest_[i + size_t(c)]);
+    e += 0.5 * options_.restNormalStiffness * along * along;
   }
   return e;
 }

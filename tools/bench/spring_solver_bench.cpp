@@ -1,7 +1,7 @@
 // SpringSolver against a plain edge-scatter symplectic-Euler reference on the same meshes
 // (grids of 10k, 40k, 160k vertices, in their own order and shuffled), the model build, and
-// one 30 fps animation frame of the default face. Counters: ns per spring-step and per
-// vertex-step (the ratio to the reference is the quotient of the two benchmarks' figures).
+// one 30 fps animation frame of the default face with its muscles. Counters: ns per spring-step and
+// per vertex-step (the ratio to the reference is the quotient of the two benchmarks' figures).
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -12,6 +12,7 @@
 
 #include "mimic/mask/mask_io.h"
 #include "mimic/mask/mask_tessellation.h"
+#include "mimic/sim/face_rig.h"
 #include "mimic/sim/spring_solver.h"
 
 namespace {
@@ -124,16 +125,23 @@ void BM_BuildSpringModel(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(buildSpringModel(mesh));
 }
 
+// One 30 fps animation frame of the default face as the viewer runs it: the muscles' forces for
+// the frame's amplitudes (an expression that changes every frame, so the sparse force sum is
+// paid each time), then every substep that stability needs.
 void BM_DefaultFaceFrame30fps(benchmark::State& state) {
-  const MaskMesh face = *tessellateMask(referenceMask());
-  SpringSolver solver(*buildSpringModel(face.mesh), {});
-  std::vector<glm::vec3> f(face.mesh.vertexCount(), glm::vec3(0.0f));
-  for (size_t i = 0; i < f.size(); i += 97) f[i] = {0.0f, 5.0f, 0.0f};
-  (void)solver.setExternalForces(f);
-  int substeps = 0;
-  for (auto _ : state) substeps = solver.advance(1.0f / 30.0f).substeps;
+  FaceRig rig = *FaceRig::create(referenceMask());
+  const std::vector<double> target = *rig.muscles().expressionAmplitudes("happiness_2");
+  std::vector<double> amps(target.size());
+  int substeps = 0, frame = 0;
+  for (auto _ : state) {
+    const double ramp = 0.5 + 0.5 * std::sin(0.1 * frame++);
+    for (size_t i = 0; i < amps.size(); ++i) amps[i] = ramp * target[i];
+    (void)rig.setAmplitudes(amps);
+    substeps = rig.advance(1.0f / 30.0f).substeps;
+  }
   state.counters["substeps"] = substeps;
-  state.counters["vertices"] = double(face.mesh.vertexCount());
+  state.counters["vertices"] = double(rig.restMesh().mesh.vertexCount());
+  state.counters["springs"] = double(rig.solver().model().springCount());
 }
 
 // Args: vertices, shuffled, (solver only) bending springs on.

@@ -1,7 +1,8 @@
 #pragma once
 // The sprung skin of paper eq. 9, integrated explicitly:
-//   m_i a_i = sum_j k_ij (|P_i P_j| - |P0_i P0_j|) P_i P_j / |P_i P_j| - h v_i + F_ext + k_r (P0_i
-//   - P_i)
+//   m_i a_i = sum_j k_ij (|P_i P_j| - |P0_i P0_j|) P_i P_j / |P_i P_j| - h v_i + F_ext + F_r,
+//   F_r = k_r (P0_i - P_i) + k_n n0_i n0_i^T (P0_i - P_i)
+// (the paper's feedback F_r = k P_i P0_i, stiffer along the rest normal n0, see below).
 //
 // Contract. buildSpringModel() turns a triangle mesh into a spring network: one spring per
 // edge, plus one bending spring across every interior edge (joining the two opposite
@@ -43,6 +44,7 @@ struct SpringModel {
   std::vector<uint32_t> springA, springB;  // internal vertex indices, springA < springB
   std::vector<float> restLength, stiffness;
   std::vector<float> restX, restY, restZ;  // P0, internal order
+  std::vector<float> normal;               // rest normals, xyz interleaved, internal order
   std::vector<float> mass;
   size_t vertexCount() const { return mass.size(); }
   size_t springCount() const { return springA.size(); }
@@ -53,8 +55,12 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
 struct SpringSolverOptions {
   float damping = 2.0f;         // h, g/s
   float restStiffness = 20.0f;  // k of the rest feedback force F_r = k (P0 - P), g/s^2
-  float safety = 0.5f;          // fraction of the stable step actually used, (0, 1]
-  int maxSubsteps = 10000;      // a frame never takes more (it then reports it could not)
+  // Extra feedback along the rest normal: the skin slides over the tissue beneath more easily
+  // than it sinks into it or lifts off it, and this keeps a compressed sheet from buckling
+  // into the triangulation. F_r += k_n n n^T (P0 - P).
+  float restNormalStiffness = 400.0f;
+  float safety = 0.5f;      // fraction of the stable step actually used, (0, 1]
+  int maxSubsteps = 10000;  // a frame never takes more (it then reports it could not)
   Status validate() const;
 };
 
@@ -85,6 +91,7 @@ class SpringSolver {
   std::vector<glm::vec3> positions() const;  // mesh order
   Status setPositions(const std::vector<glm::vec3>& positions);
   double kineticEnergy() const;
+  double maxSpeed() const;  // mm/s, the fastest node
   double springEnergy() const;
   const SpringModel& model() const { return model_; }
 
@@ -95,7 +102,7 @@ class SpringSolver {
   SpringSolverOptions options_;
   // Per-attribute arrays (positions, velocities, forces), each xyz-interleaved: the spring
   // loop reads both ends of a spring, and one cache line per end beats three.
-  std::vector<float> pos_, vel_, force_, external_, rest_, invMass_;
+  std::vector<float> pos_, vel_, force_, external_, rest_, normal_, invMass_;
   std::vector<float> decay_, dtInvMass_;  // per vertex, for the substep decayDt_
   float decayDt_ = -1.0f;
   float stableDt_ = 0.0f;

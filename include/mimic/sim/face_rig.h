@@ -1,0 +1,83 @@
+#pragma once
+// FaceRig: one face ready to animate: the sprung mesh tessellated from its mask, the spring
+// network (stiffness varied over the face by the mask's skin zones), the explicit solver of
+// eq. 9 and the muscles' force fields. The frame loop is
+//   setAmplitudes(...)  ->  advance(1 / fps)  ->  positions()
+// and settle() simulates until the skin is at rest under the current forces (for a pose).
+//
+// Contract: create() fails with the first problem found (an invalid mask or option, a mask
+// without actions). Amplitudes are per action in the mask's action order, finite, in
+// [0, kMaxActionAmplitude]; setAmplitudes() refuses anything else and leaves the state as it
+// was. Positions are in the mesh's vertex order, the same as `mimic export-face` writes.
+
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "mimic/mask/mask_tessellation.h"
+#include "mimic/mask/wrinkle_mask.h"
+#include "mimic/sim/muscle_rig.h"
+#include "mimic/sim/spring_solver.h"
+#include "mimic/util/expected.h"
+
+namespace mimic {
+
+struct FaceRigOptions {
+  TessellationOptions tessellation;
+  SpringModelOptions springs;  // stiffnessScale is filled from the mask's skin zones
+  SpringSolverOptions solver;
+  bool useSkinZones = true;
+
+  Status validate() const;
+};
+
+struct SettleOptions {
+  double maxSeconds = 4.0;         // simulated time limit
+  double speedTolerance = 0.05;    // mm/s: at rest when no node moves faster
+  float frameTime = 1.0f / 60.0f;  // the settle loop's frame
+
+  Status validate() const;
+};
+
+struct SettleSummary {
+  bool converged = false;
+  double seconds = 0.0;  // simulated
+  int frames = 0;
+  double maxSpeed = 0.0;  // mm/s at the end
+  double springEnergy = 0.0;
+};
+
+class FaceRig {
+ public:
+  static Expected<FaceRig> create(const WrinkleMask& mask, const FaceRigOptions& options = {});
+
+  const WrinkleMask& mask() const { return mask_; }
+  const MaskMesh& restMesh() const { return rest_; }
+  const MuscleRig& muscles() const { return muscles_; }
+  const SpringSolver& solver() const { return solver_; }
+
+  const std::vector<double>& amplitudes() const { return amplitudes_; }
+  Status setAmplitudes(const std::vector<double>& amplitudes);
+  Status setAmplitude(const std::string& action, double amplitude);
+  Status setExpression(const std::string& expression);
+
+  StepSummary advance(float frameTime) { return solver_.advance(frameTime); }
+  SettleSummary settle(const SettleOptions& options = {});
+  void resetToRest() { solver_.resetToRest(); }
+
+  std::vector<glm::vec3> positions() const { return solver_.positions(); }
+
+ private:
+  FaceRig(WrinkleMask mask, MaskMesh rest, MuscleRig muscles, SpringSolver solver);
+  Status applyForces();
+
+  WrinkleMask mask_;
+  MaskMesh rest_;
+  MuscleRig muscles_;
+  SpringSolver solver_;
+  std::vector<double> amplitudes_;
+  std::vector<glm::vec3> forces_;
+};
+
+}  // namespace mimic

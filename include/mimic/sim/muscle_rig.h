@@ -1,0 +1,91 @@
+#pragma once
+// Muscles as force fields on the sprung skin (paper section 4: "muscle actions are modeled
+// using force fields applied over sprung objects ... eight types of forces or groups of forces
+// to model 28 facial actions").
+//
+// Contract. A MuscleRig is built from a face's rest sprung mesh (MaskMesh: positions, analytic
+// normals and the mask's (u, v) per vertex) and the mask whose `actions` define the fields in
+// (u, v). Every attachment point is evaluated on that face's own mask surface, so the same
+// action works on the default face and on any transferred face. Fields are evaluated once, in
+// the rest configuration (material coordinates): a node's force depends on the amplitude of
+// each action, not on where the node currently is. That keeps the external force conservative
+// and constant within a frame (cheap: a sparse sum per frame), and is what the paper's "force
+// fields applied over sprung objects" asks for; the deformations stay in the regime where the
+// rest and current directions differ by a few degrees.
+//
+// The eight field types (formulas in docs/muscles.md; P rest position, n rest normal, T the
+// projection onto the tangent plane, w the zone weight, rho the zone's elliptic radius, s the
+// strength, O/I the origin/insertion on the surface):
+//   linear     F = s w max(0, cos(P-O, I-O)) T(O-P)/|T(O-P)|        vector muscle (Waters)
+//   sheet      F = s w t T(O-I)/|T(O-I)|, t = clamp((P-O).(I-O)/|I-O|^2, 0, 1)   parallel fibres
+//   sphincter  F = s w rho T(O-P)/|T(O-P)|                          ring contraction
+//   pucker     F = s w (rho T(O-P)/|T(O-P)| + param n)             ring + protrusion
+//   jaw        F = s w_band (R(axis, amp*param deg)(P-Q) + Q - P)   rotation about the TMJ axis
+//   lid        F = -s w g(v) t_v                                    lids close over the eye
+//   line       F = s w min(1, dist/2mm) T(L(P)-P)/|T(L(P)-P)|      contraction toward a line
+//   pressure   F = s w n                                            bulging muscle belly
+// Amplitudes are clamped to [0, kMaxActionAmplitude]; all fields except the jaw are linear in
+// their amplitude.
+//
+// Errors: a mask without actions, a MaskMesh that does not match the mask (no uvs), an action
+// whose attachments fall off the surface.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "mimic/mask/mask_tessellation.h"
+#include "mimic/mask/wrinkle_mask.h"
+#include "mimic/util/expected.h"
+
+namespace mimic {
+
+// What one action does at amplitude 1, on this face: sparse per-vertex forces, plus the jaw's
+// rotation (not linear in the amplitude, so kept as geometry).
+struct ActionInfluence {
+  std::vector<uint32_t> vertices;  // mesh order, ascending
+  std::vector<glm::vec3> forces;   // at amplitude 1, g mm/s^2
+
+  struct Jaw {
+    glm::dvec3 pivot{0.0}, axis{1.0, 0.0, 0.0};  // axis oriented so that opening lowers the chin
+    double maxAngle = 0.0;                       // radians at amplitude 1
+    double stiffness = 0.0;                      // g/s^2 per mm of displacement
+    std::vector<uint32_t> vertices;
+    std::vector<float> weights;
+    std::vector<glm::vec3> offsets;  // P - pivot
+  };
+  std::vector<Jaw> jaws;
+};
+
+class MuscleRig {
+ public:
+  static Expected<MuscleRig> create(const MaskMesh& rest, const WrinkleMask& mask);
+
+  size_t actionCount() const { return actions_.size(); }
+  size_t vertexCount() const { return vertexCount_; }
+  const FacialAction& action(size_t i) const { return actions_[i]; }
+  const std::vector<FacialAction>& actions() const { return actions_; }
+  std::optional<size_t> find(const std::string& id) const;
+  const ActionInfluence& influence(size_t i) const { return influence_[i]; }
+
+  // Sum of every action's field at these amplitudes (one per action, in action order),
+  // written to `out` (resized to the vertex count, mesh order).
+  void forces(const std::vector<double>& amplitudes, std::vector<glm::vec3>& out) const;
+
+  // Amplitudes of an expression preset of the mask, in action order.
+  Expected<std::vector<double>> expressionAmplitudes(const std::string& expression) const;
+
+ private:
+  std::vector<FacialAction> actions_;
+  std::vector<ActionInfluence> influence_;
+  std::vector<Expression> expressions_;
+  size_t vertexCount_ = 0;
+};
+
+// Per-vertex multipliers of the spring stiffness from the mask's skin zones
+// (1 + sum_z w_z (k_z - 1), clamped to [0.01, 100]); all ones for a mask without zones.
+std::vector<float> skinStiffnessScale(const MaskMesh& rest, const WrinkleMask& mask);
+
+}  // namespace mimic

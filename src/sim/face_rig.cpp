@@ -1,0 +1,95 @@
+#include "mimic/sim/face_rig.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace mimic {
+
+Status FaceRigOptions::validate() const {
+  if (Status st = tessellation.validate(); !st) return st;
+  if (Status st = solver.validate(); !st) return st;
+  // The spring options' per-vertex scale is checked against the mesh in buildSpringModel.
+  return springs.validate(springs.stiffnessScale.size());
+}
+
+Status SettleOptions::validate() const {
+  if (!(maxSeconds > 0.0 && maxSeconds <= 600.0)) return Error{"settle time must be in (0, 600] s"};
+  if (!(speedTolerance > 0.0 && std::isfinite(speedTolerance)))
+    return Error{"settle speed tolerance must be positive"};
+  if (!(frameTime > 0.0f && frameTime <= 1.0f)) return Error{"settle frame must be in (0, 1] s"};
+  return {};
+}
+
+FaceRig::FaceRig(WrinkleMask mask, MaskMesh rest, MuscleRig muscles, SpringSolver solver)
+    : mask_(std::move(mask)),
+      rest_(std::move(rest)),
+      muscles_(std::move(muscles)),
+      solver_(std::move(solver)),
+      amplitudes_(muscles_.actionCount(), 0.0) {}
+
+Expected<FaceRig> FaceRig::create(const WrinkleMask& mask, const FaceRigOptions& options) {
+  if (Status st = options.validate(); !st) return st.error();
+  Expected<MaskMesh> rest = tessellateMask(mask, options.tessellation);
+  if (!rest) return rest.error();
+  Expected<MuscleRig> muscles = MuscleRig::create(*rest, mask);
+  if (!muscles) return muscles.error();
+  SpringModelOptions springs = options.springs;
+  if (options.useSkinZones) springs.stiffnessScale = skinStiffnessScale(*rest, mask);
+  Expected<SpringModel> model = buildSpringModel(rest->mesh, springs);
+  if (!model) return model.error();
+  Expected<SpringSolver> solver = SpringSolver::create(std::move(*model), options.solver);
+  if (!solver) return solver.error();
+  return FaceRig(mask, std::move(*rest), std::move(*muscles), std::move(*solver));
+}
+
+Status FaceRig::setAmplitudes(const std::vector<double>& amplitudes) {
+  if (amplitudes.size() != muscles_.actionCount())
+    return Error{"got " + std::to_string(amplitudes.size()) + " amplitudes for " +
+                 std::to_string(muscles_.actionCount()) + " actions"};
+  for (size_t i = 0; i < amplitudes.size(); ++i)
+    if (!(amplitudes[i] >= 0.0 && amplitudes[i] <= kMaxActionAmplitude))
+      return Error{"amplitude of '" + muscles_.action(i).id + "' must be in [0, " +
+                   std::to_string(int(kMaxActionAmplitude)) + "]"};
+  amplitudes_ = amplitudes;
+  return applyForces();
+}
+
+Status FaceRig::setAmplitude(const std::string& action, double amplitude) {
+  const std::optional<size_t> k = muscles_.find(action);
+  if (!k) return Error{"unknown action '" + action + "' (see `mimic actions`)"};
+  std::vector<double> amps = amplitudes_;
+  amps[*k] = amplitude;
+  return setAmplitudes(amps);
+}
+
+Status FaceRig::setExpression(const std::string& expression) {
+  Expected<std::vector<double>> amps = muscles_.expressionAmplitudes(expression);
+  if (!amps) return amps.error();
+  return setAmplitudes(*amps);
+}
+
+Status FaceRig::applyForces() {
+  muscles_.forces(amplitudes_, forces_);
+  return solver_.setExternalForces(forces_);
+}
+
+SettleSummary FaceRig::settle(const SettleOptions& options) {
+  assert(options.validate().ok());
+  SettleSummary s;
+  // A few frames first: a node starting at rest has zero speed before the forces act.
+  const int minFrames = 3;
+  while (s.seconds < options.maxSeconds) {
+    solver_.advance(options.frameTime);
+    s.seconds += options.frameTime;
+    ++s.frames;
+    s.maxSpeed = solver_.maxSpeed();
+    if (s.frames >= minFrames && s.maxSpeed < options.speedTolerance) {
+      s.converged = true;
+      break;
+    }
+  }
+  s.springEnergy = solver_.springEnergy();
+  return s;
+}
+
+}  // namespace mimic

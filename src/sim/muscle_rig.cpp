@@ -1,0 +1,238 @@
+#include "mimic/sim/muscle_rig.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+namespace mimic {
+namespace {
+
+glm::dvec3 tangential(const glm::dvec3& x, const glm::dvec3& n) {
+  return x - glm::dot(x, n) * n;
+}
+
+// Unit vector along x, or zero where x vanishes (a node sitting on the muscle's origin).
+glm::dvec3 direction(const glm::dvec3& x) {
+  const double len = glm::length(x);
+  return len > 1e-9 ? x / len : glm::dvec3(0.0);
+}
+
+double smoothstep(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+double ellipticRadius(const MaskZone& z, glm::dvec2 uv) {
+  const glm::dvec2 q = (uv - z.centre) / z.radii;
+  return std::sqrt(q.x * q.x + q.y * q.y);
+}
+
+// The jaw moves the skin below the mouth line: a band across the lips in v, fading laterally.
+double jawWeight(const MaskZone& z, glm::dvec2 uv) {
+  const double below = 1.0 - smoothstep(z.centre.y - z.radii.y, z.centre.y + z.radii.y, uv.y);
+  const double lateral = std::abs(uv.x - z.centre.x) / z.radii.x;
+  return below * (1.0 - smoothstep(std::max(z.inner, 0.0), 1.0, lateral));
+}
+
+struct Node {
+  glm::dvec3 p, n;
+  glm::dvec2 uv;
+};
+
+class FieldBuilder {
+ public:
+  FieldBuilder(const MaskMesh& rest, const WrinkleMask& mask)
+      : rest_(rest), surface_(mask.surface()) {}
+
+  glm::dvec3 at(glm::dvec2 uv) const { return surface_.position(uv.x, uv.y); }
+  glm::dvec3 dv(glm::dvec2 uv) const { return surface_.evaluate(uv.x, uv.y).dv; }
+
+  Node node(size_t i) const {
+    return {glm::dvec3(rest_.mesh.positions[i]), glm::normalize(glm::dvec3(rest_.mesh.normals[i])),
+            glm::dvec2(rest_.mesh.uvs[i])};
+  }
+
+  // The force of a linear-in-amplitude field on one node at amplitude 1.
+  glm::dvec3 force(const ForceField& f, const Node& x) const {
+    const double w = zoneWeight(f.zone, x.uv);
+    if (w <= 0.0) return glm::dvec3(0.0);
+    const glm::dvec3 o = at(f.origin);
+    const double s = f.strength * w;
+    switch (f.type) {
+      case ForceType::Linear: {
+        const glm::dvec3 i = at(f.insertion);
+        const double c = glm::dot(direction(x.p - o), direction(i - o));
+        return s * std::max(0.0, c) * direction(tangential(o - x.p, x.n));
+      }
+      case ForceType::Sheet: {
+        // A sheet contracting uniformly moves each point in proportion to its distance from
+        // the fixed origin, so the pull grows from 0 at the origin to full at the insertion:
+        // the skin between them is compressed evenly (every forehead line, not just one).
+        const glm::dvec3 fibre = at(f.insertion) - o;
+        const double t = std::clamp(glm::dot(x.p - o, fibre) / glm::dot(fibre, fibre), 0.0, 1.0);
+        return s * t * direction(tangential(-fibre, x.n));
+      }
+      case ForceType::Sphincter:
+        return s * ellipticRadius(f.zone, x.uv) * direction(tangential(o - x.p, x.n));
+      case ForceType::Pucker:
+        return s *
+               (ellipticRadius(f.zone, x.uv) * direction(tangential(o - x.p, x.n)) + f.param * x.n);
+      case ForceType::Lid: {
+        // Upper lid (above the fissure) slides down, the lower lid up by its share `param`;
+        // the sign changes smoothly over a tenth of the zone's height.
+        const double sigma =
+            std::clamp((x.uv.y - f.zone.centre.y) / (0.1 * f.zone.radii.y), -1.0, 1.0);
+        const double g = sigma > 0.0 ? sigma : f.param * sigma;
+        return -s * g * direction(tangential(dv(x.uv), x.n));
+      }
+      case ForceType::Line: {
+        const glm::dvec3 i = at(f.insertion);
+        const glm::dvec3 axis = direction(i - o);
+        const glm::dvec3 q = o + glm::dot(x.p - o, axis) * axis;
+        const double dist = glm::length(q - x.p);
+        return s * std::min(1.0, dist / 2.0) * direction(tangential(q - x.p, x.n));
+      }
+      case ForceType::Pressure:
+        return s * x.n;
+      case ForceType::Jaw:
+        break;
+    }
+    return glm::dvec3(0.0);
+  }
+
+  ActionInfluence::Jaw jaw(const ForceField& f) const {
+    ActionInfluence::Jaw j;
+    const glm::dvec3 left = at(f.origin), right = at(f.insertion);
+    j.pivot = 0.5 * (left + right);
+    j.axis = direction(right - left);
+    j.maxAngle = f.param * M_PI / 180.0;
+    j.stiffness = f.strength;
+    glm::dvec3 centroid(0.0);
+    double total = 0.0;
+    for (size_t i = 0; i < rest_.mesh.vertexCount(); ++i) {
+      const Node x = node(i);
+      const double w = jawWeight(f.zone, x.uv);
+      if (w <= 0.0) continue;
+      j.vertices.push_back(uint32_t(i));
+      j.weights.push_back(float(w));
+      j.offsets.push_back(glm::vec3(x.p - j.pivot));
+      centroid += w * x.p;
+      total += w;
+    }
+    // Opening must move the jaw's skin down the face, whatever the face's orientation in
+    // space. "Up" is the mask's own: bottom to top of its centre column (the local dv at the
+    // lips points mostly backward, along the lips' profile).
+    if (total > 0.0) {
+      const double cu = 0.5 * surface_.uMax();
+      const glm::dvec3 up = at({cu, surface_.vMax()}) - at({cu, 0.0});
+      const glm::dvec3 motion = glm::cross(j.axis, centroid / total - j.pivot);
+      if (glm::dot(motion, up) > 0.0) j.axis = -j.axis;
+    }
+    return j;
+  }
+
+  ActionInfluence build(const FacialAction& a) const {
+    ActionInfluence inf;
+    const size_t n = rest_.mesh.vertexCount();
+    for (const ForceField& f : a.fields)
+      if (f.type == ForceType::Jaw) inf.jaws.push_back(jaw(f));
+    for (size_t i = 0; i < n; ++i) {
+      const Node x = node(i);
+      glm::dvec3 total(0.0);
+      for (const ForceField& f : a.fields)
+        if (f.type != ForceType::Jaw) total += force(f, x);
+      if (total == glm::dvec3(0.0)) continue;
+      inf.vertices.push_back(uint32_t(i));
+      inf.forces.push_back(glm::vec3(total));
+    }
+    return inf;
+  }
+
+ private:
+  const MaskMesh& rest_;
+  CardinalSurface surface_;
+};
+
+glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
+  // Rodrigues' formula.
+  const double c = std::cos(angle), s = std::sin(angle);
+  return v * c + glm::cross(axis, v) * s + axis * glm::dot(axis, v) * (1.0 - c);
+}
+
+}  // namespace
+
+Expected<MuscleRig> MuscleRig::create(const MaskMesh& rest, const WrinkleMask& mask) {
+  if (mask.actions.empty()) return Error{"the mask '" + mask.name + "' defines no facial actions"};
+  const size_t n = rest.mesh.vertexCount();
+  if (rest.mesh.uvs.size() != n || rest.mesh.normals.size() != n)
+    return Error{"the sprung mesh needs a (u, v) and a normal per vertex"};
+  if (Status st = validateMask(mask); !st) return st.error();
+  MuscleRig rig;
+  rig.actions_ = mask.actions;
+  rig.expressions_ = mask.expressions;
+  rig.vertexCount_ = n;
+  const FieldBuilder builder(rest, mask);
+  for (const FacialAction& a : mask.actions) {
+    ActionInfluence inf = builder.build(a);
+    if (inf.vertices.empty() && inf.jaws.empty())
+      return Error{"action '" + a.id + "' reaches no vertex of the mesh"};
+    rig.influence_.push_back(std::move(inf));
+  }
+  return rig;
+}
+
+std::optional<size_t> MuscleRig::find(const std::string& id) const {
+  for (size_t i = 0; i < actions_.size(); ++i)
+    if (actions_[i].id == id) return i;
+  return std::nullopt;
+}
+
+void MuscleRig::forces(const std::vector<double>& amplitudes, std::vector<glm::vec3>& out) const {
+  assert(amplitudes.size() == actions_.size());
+  out.assign(vertexCount_, glm::vec3(0.0f));
+  for (size_t a = 0; a < actions_.size(); ++a) {
+    const double amp =
+        std::isfinite(amplitudes[a]) ? std::clamp(amplitudes[a], 0.0, kMaxActionAmplitude) : 0.0;
+    if (amp == 0.0) continue;
+    const ActionInfluence& inf = influence_[a];
+    const float fa = float(amp);
+    for (size_t k = 0; k < inf.vertices.size(); ++k) out[inf.vertices[k]] += fa * inf.forces[k];
+    for (const ActionInfluence::Jaw& j : inf.jaws) {
+      const double angle = amp * j.maxAngle;
+      for (size_t k = 0; k < j.vertices.size(); ++k) {
+        const glm::dvec3 off(j.offsets[k]);
+        const glm::dvec3 delta = rotate(off, j.axis, angle) - off;
+        out[j.vertices[k]] += glm::vec3(j.stiffness * double(j.weights[k]) * delta);
+      }
+    }
+  }
+}
+
+Expected<std::vector<double>> MuscleRig::expressionAmplitudes(const std::string& id) const {
+  for (const Expression& e : expressions_) {
+    if (e.id != id) continue;
+    std::vector<double> amps(actions_.size(), 0.0);
+    for (const auto& [action, amount] : e.amplitudes)
+      if (std::optional<size_t> k = find(action)) amps[*k] = amount;
+    return amps;
+  }
+  std::string known;
+  for (const Expression& e : expressions_) known += (known.empty() ? "" : ", ") + e.id;
+  return Error{"unknown expression '" + id + "' (known: " + known + ")"};
+}
+
+std::vector<float> skinStiffnessScale(const MaskMesh& rest, const WrinkleMask& mask) {
+  std::vector<float> scale(rest.mesh.vertexCount(), 1.0f);
+  if (mask.skin.empty() || rest.mesh.uvs.size() != scale.size()) return scale;
+  for (size_t i = 0; i < scale.size(); ++i) {
+    double s = 1.0;
+    for (const SkinZone& z : mask.skin)
+      s += zoneWeight(z.zone, glm::dvec2(rest.mesh.uvs[i])) * (z.stiffness - 1.0);
+    scale[i] = float(std::clamp(s, 0.01, 100.0));
+  }
+  return scale;
+}
+
+}  // namespace mimic

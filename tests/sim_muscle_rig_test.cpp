@@ -1,0 +1,172 @@
+#include "mimic/sim/muscle_rig.h"
+
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "mimic/mask/mask_io.h"
+
+namespace mimic {
+namespace {
+
+// A coarse default face keeps these field-level tests fast; the fields are defined in (u, v),
+// so they do not depend on the density.
+const MaskMesh& face() {
+  static const MaskMesh m = [] {
+    TessellationOptions t;
+    t.samplesPerPatch = 2;
+    t.wrinkleRefinement = 1;
+    return *tessellateMask(referenceMask(), t);
+  }();
+  return m;
+}
+
+const MuscleRig& rig() {
+  static const MuscleRig r = *MuscleRig::create(face(), referenceMask());
+  return r;
+}
+
+std::vector<double> single(const std::string& id, double amount = 1.0) {
+  std::vector<double> a(rig().actionCount(), 0.0);
+  a[*rig().find(id)] = amount;
+  return a;
+}
+
+TEST(MuscleRig, TheReferenceMaskDefinesThePapers28ActionsOver14MuscleParts) {
+  EXPECT_EQ(rig().actionCount(), 28u);
+  std::set<std::string> muscles, types;
+  for (const FacialAction& a : rig().actions()) {
+    muscles.insert(a.muscle);
+    for (const ForceField& f : a.fields) types.insert(toString(f.type));
+  }
+  // 13 anatomical muscles; orbicularis oculi has two actions (orbital, palpebral).
+  EXPECT_EQ(muscles.size(), 13u);
+  EXPECT_EQ(types.size(), 8u);
+  for (const char* id : {"frontalis_inner_l", "zygomatic_major_r", "jaw_open", "mentalis",
+                         "orbicularis_oculi_palpebral_l", "orbicularis_oris_pucker"})
+    EXPECT_TRUE(rig().find(id).has_value()) << id;
+  EXPECT_EQ(rig().action(*rig().find("zygomatic_major_l")).facs, "AU12");
+  EXPECT_EQ(rig().action(*rig().find("jaw_open")).facs, "AU26");
+}
+
+TEST(MuscleRig, ZeroAmplitudesGiveExactlyZeroForce) {
+  std::vector<glm::vec3> f;
+  rig().forces(std::vector<double>(rig().actionCount(), 0.0), f);
+  ASSERT_EQ(f.size(), face().mesh.vertexCount());
+  for (const glm::vec3& v : f) ASSERT_EQ(v, glm::vec3(0.0f));
+}
+
+TEST(MuscleRig, LinearFieldsScaleWithAmplitudeAndClampAboveTheMaximum) {
+  std::vector<glm::vec3> one, half, over, nan;
+  rig().forces(single("zygomatic_major_l", 1.0), one);
+  rig().forces(single("zygomatic_major_l", 0.5), half);
+  rig().forces(single("zygomatic_major_l", 50.0), over);
+  rig().forces(single("zygomatic_major_l", std::nan("")), nan);
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_NEAR(half[i].x, 0.5f * one[i].x, 1e-4f);
+    EXPECT_NEAR(over[i].y, float(kMaxActionAmplitude) * one[i].y, 1e-3f);
+    EXPECT_EQ(nan[i], glm::vec3(0.0f));
+  }
+}
+
+TEST(MuscleRig, FieldsAreLocalAndFollowTheirZones) {
+  // Every linear-type field acts only where its zone weight is positive.
+  for (size_t a = 0; a < rig().actionCount(); ++a) {
+    const ActionInfluence& inf = rig().influence(a);
+    if (!inf.jaws.empty()) continue;
+    EXPECT_FALSE(inf.vertices.empty()) << rig().action(a).id;
+    EXPECT_LT(inf.vertices.size(), face().mesh.vertexCount() / 4) << rig().action(a).id;
+    for (uint32_t v : inf.vertices) {
+      double w = 0.0;
+      for (const ForceField& f : rig().action(a).fields)
+        w = std::max(w, zoneWeight(f.zone, glm::dvec2(face().mesh.uvs[v])));
+      ASSERT_GT(w, 0.0) << rig().action(a).id;
+    }
+  }
+}
+
+// Tangential fields push along the skin, never into it.
+TEST(MuscleRig, LinearSheetAndSphincterForcesLieInTheTangentPlane) {
+  for (const char* id : {"zygomatic_major_l", "frontalis_inner_r", "orbicularis_oris_tighten",
+                         "corrugator_l", "nasalis_r"}) {
+    const ActionInfluence& inf = rig().influence(*rig().find(id));
+    for (size_t k = 0; k < inf.vertices.size(); ++k) {
+      const glm::vec3 n = glm::normalize(face().mesh.normals[inf.vertices[k]]);
+      const float len = glm::length(inf.forces[k]);
+      if (len > 0) ASSERT_LT(std::abs(glm::dot(inf.forces[k], n)), 1e-3f * len + 1e-4f) << id;
+    }
+  }
+}
+
+// The linear muscle's force points from the node toward the origin (projected on the skin).
+TEST(MuscleRig, LinearMusclePullsTowardItsOrigin) {
+  const size_t a = *rig().find("zygomatic_major_l");
+  const ForceField& f = rig().action(a).fields[0];
+  const glm::dvec3 o = referenceMask().surface().position(f.origin.x, f.origin.y);
+  const ActionInfluence& inf = rig().influence(a);
+  for (size_t k = 0; k < inf.vertices.size(); ++k) {
+    const glm::dvec3 p(face().mesh.positions[inf.vertices[k]]);
+    EXPECT_GT(glm::dot(glm::dvec3(inf.forces[k]), o - p), 0.0);
+  }
+}
+
+TEST(MuscleRig, JawOpeningRotatesTheChinDownAndBack) {
+  std::vector<glm::vec3> f;
+  rig().forces(single("jaw_open"), f);
+  const PointVertex* chin = nullptr;
+  for (const PointVertex& p : face().points)
+    if (p.id == "chin") chin = &p;
+  ASSERT_NE(chin, nullptr);
+  EXPECT_LT(f[chin->vertex].y, 0.0f);
+  EXPECT_LT(f[chin->vertex].z, 0.0f);  // the chin swings back toward the neck
+  // Not linear in the amplitude: a rotation.
+  std::vector<glm::vec3> f2;
+  rig().forces(single("jaw_open", 2.0), f2);
+  EXPECT_NE(f2[chin->vertex].z, 2.0f * f[chin->vertex].z);
+}
+
+TEST(MuscleRig, ExpressionsResolveToActionAmplitudes) {
+  Expected<std::vector<double>> s = rig().expressionAmplitudes("surprise");
+  ASSERT_TRUE(s.ok());
+  EXPECT_GT((*s)[*rig().find("frontalis_inner_l")], 0.5);
+  EXPECT_EQ((*s)[*rig().find("zygomatic_major_l")], 0.0);
+  for (const char* e :
+       {"neutral", "disgust", "surprise", "happiness_1", "happiness_2", "scepticism", "really"})
+    EXPECT_TRUE(rig().expressionAmplitudes(e).ok()) << e;
+  Expected<std::vector<double>> bad = rig().expressionAmplitudes("grumpy");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("surprise"), std::string::npos);
+}
+
+TEST(MuscleRig, MaskWithoutActionsIsAnError) {
+  WrinkleMask m = referenceMask();
+  m.actions.clear();
+  m.expressions.clear();
+  for (Wrinkle& w : m.wrinkles) w.actions.clear();
+  Expected<MuscleRig> r = MuscleRig::create(face(), m);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("no facial actions"), std::string::npos);
+}
+
+TEST(MuscleRig, SkinZonesSoftenEyelidsAndStiffenTheNose) {
+  const std::vector<float> s = skinStiffnessScale(face(), referenceMask());
+  const auto at = [&](const std::string& id) {
+    for (const PointVertex& p : face().points)
+      if (p.id == id) return s[p.vertex];
+    return -1.0f;
+  };
+  EXPECT_GT(at("nose_tip"), 1.5f);
+  EXPECT_FLOAT_EQ(at("forehead_top"), 1.0f);
+  // The softest skin is around the eyes.
+  const size_t eyelid = *rig().find("orbicularis_oculi_palpebral_l");
+  const glm::dvec2 c = rig().action(eyelid).fields[0].zone.centre;
+  float nearEye = 10.0f;
+  for (size_t i = 0; i < s.size(); ++i)
+    if (glm::length(glm::dvec2(face().mesh.uvs[i]) - c) < 0.5) nearEye = std::min(nearEye, s[i]);
+  EXPECT_LT(nearEye, 0.5f);
+}
+
+}  // namespace
+}  // namespace mimic
