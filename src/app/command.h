@@ -33,5 +33,7 @@ void addFitCylinderCommand(CLI::App& app, CommandList& commands);
 void addSnapshotCommand(CLI::App& app, CommandList& commands);
 void addSceneCommand(CLI::App& app, CommandList& commands);
 void addTransferCommand(CLI::App& app, CommandList& commands);
+void addPoseCommand(CLI::App& app, CommandList& commands);
+void addActionsCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app

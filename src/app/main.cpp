@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   // MIMIC_COMMANDS (each subcommand registers itself here)
   addSceneCommand(app, commands);
   addTransferCommand(app, commands);
+  addPoseCommand(app, commands);
+  addActionsCommand(app, commands);
   addSnapshotCommand(app, commands);
   addFitCylinderCommand(app, commands);
   addBulgeCommand(app, commands);
