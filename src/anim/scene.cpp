@@ -438,14 +438,8 @@ Expected<Scene> parseScene(const std::string& text, const std::string& sourceNam
   if (!parsed) return parsed.error();
   const Json& root = *parsed;
   if (!root.is_object()) return Error{sourceName + ": the top level must be a JSON object"};
-  const std::string format = r.string(root, "", "format", "");
-  if (r.ok() && format != "mimic-scene")
-    return Error{sourceName + ": /format: \"" + format + "\" is not a Mimic scene"};
-  const long long version = r.integer(root, "", "version", 0);
-  if (r.ok() && version != kSceneFormatVersion)
-    return Error{sourceName + ": /version: version " + std::to_string(version) +
-                 " is not supported (this Mimic reads version " +
-                 std::to_string(kSceneFormatVersion) + ")"};
+  if (Status st = r.checkFormat(root, "mimic-scene", kSceneFormatVersion, "a Mimic scene"); !st)
+    return st.error();
   if (!r.ok()) return r.summary();
   checkMembers(
       r, root, "",

@@ -33,14 +33,10 @@ int failAll(const std::string& message, int code) {
   return code;
 }
 
-// The mask's facial action ids. WrinkleMask is gaining its actions section (issue 4) while
-// this command lands; a mask without one defines no actions, so every action target is
-// unknown. (Once the section is in, the `if constexpr` is always taken.)
-template <class Mask>
-std::vector<std::string> actionIds(const Mask& mask) {
+// The mask's facial action ids (channel targets "action:<id>" must name one).
+std::vector<std::string> actionIds(const WrinkleMask& mask) {
   std::vector<std::string> ids;
-  if constexpr (requires { mask.actions; })
-    for (const auto& a : mask.actions) ids.push_back(a.id);
+  for (const FacialAction& a : mask.actions) ids.push_back(a.id);
   return ids;
 }
 

@@ -219,14 +219,10 @@ Expected<WrinkleMask> parseMask(const std::string& text, const std::string& sour
   if (!parsed) return parsed.error();
   const Json& root = *parsed;
   if (!root.is_object()) return Error{sourceName + ": the top level must be a JSON object"};
-  const std::string format = r.string(root, "", "format", "");
-  if (r.ok() && format != "mimic-wrinkle-mask")
-    return Error{sourceName + ": /format: \"" + format + "\" is not a Mimic wrinkle mask"};
-  const long long version = r.integer(root, "", "version", 0);
-  if (r.ok() && version != kMaskFormatVersion)
-    return Error{sourceName + ": /version: version " + std::to_string(version) +
-                 " is not supported (this Mimic reads version " +
-                 std::to_string(kMaskFormatVersion) + ")"};
+  if (Status st =
+          r.checkFormat(root, "mimic-wrinkle-mask", kMaskFormatVersion, "a Mimic wrinkle mask");
+      !st)
+    return st.error();
   WrinkleMask mask;
   mask.name = r.string(root, "", "name", "mask", false);
   const double scale = unitScale(r, r.string(root, "", "units", "mm", false));

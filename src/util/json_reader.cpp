@@ -57,6 +57,18 @@ Error JsonReader::summary() const {
   return Error{all};
 }
 
+Status JsonReader::checkFormat(const Json& root, const std::string& format, long long version,
+                               const std::string& what) {
+  const std::string found = string(root, "", "format", "");
+  if (ok() && found != format)
+    return Error{source_ + ": /format: \"" + found + "\" is not " + what};
+  const long long v = integer(root, "", "version", 0);
+  if (ok() && v != version)
+    return Error{source_ + ": /version: version " + std::to_string(v) +
+                 " is not supported (this Mimic reads version " + std::to_string(version) + ")"};
+  return {};  // a missing or mistyped member is recorded with the other problems
+}
+
 const JsonReader::Json* JsonReader::member(const Json& obj, const std::string& at, const char* key,
                                            bool required) {
   if (!obj.is_object()) {

@@ -51,6 +51,12 @@ class JsonReader {
   // All errors, one per line; the first line also serves as a one-line message.
   Error summary() const;
 
+  // The "format" and "version" members every Mimic JSON file opens with: an error naming the
+  // source when the format is not `format` (described as `what`, "a Mimic scene") or the
+  // version is not `version`. Missing or mistyped members are recorded like any other.
+  Status checkFormat(const Json& root, const std::string& format, long long version,
+                     const std::string& what);
+
  private:
   const Json* member(const Json& obj, const std::string& at, const char* key, bool required);
 
