@@ -154,6 +154,32 @@ TEST(SpringSolver, StableStepScalesWithSqrtOfMassOverStiffness) {
   EXPECT_NEAR(sum.substep * sum.substeps, 1.0f / 30.0f, 1e-6f);
 }
 
+// A stiff region (3x k on half the sheet) would shrink the stable step by sqrt(3); with its
+// masses scaled the step stays near the uniform sheet's, and the equilibrium does not change.
+TEST(SpringSolver, MassScalingKeepsTheUniformTimeStepAndTheStatics) {
+  const TriMesh mesh = grid(12, 10);
+  SpringModelOptions uniform, scaled, unscaled;
+  scaled.stiffnessScale.assign(mesh.vertexCount(), 1.0f);
+  for (size_t i = 0; i < mesh.vertexCount() / 2; ++i) scaled.stiffnessScale[i] = 3.0f;
+  unscaled = scaled;
+  unscaled.scaleMassWithStiffness = false;
+  SpringSolver a = makeSolver(mesh, uniform), b = makeSolver(mesh, scaled),
+               c = makeSolver(mesh, unscaled);
+  EXPECT_GT(b.stableTimeStep(), 0.95f * a.stableTimeStep());
+  EXPECT_LT(c.stableTimeStep(), 0.65f * a.stableTimeStep());
+  std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f));
+  f[size_t(4 * 12 + 5)] = {20.0f, -10.0f, 30.0f};
+  f[size_t(7 * 12 + 2)] = {-5.0f, 15.0f, 0.0f};
+  ASSERT_TRUE(b.setExternalForces(f).ok());
+  ASSERT_TRUE(c.setExternalForces(f).ok());
+  for (int k = 0; k < 200; ++k) {
+    b.advance(1.0f / 30.0f);
+    c.advance(1.0f / 30.0f);
+  }
+  const auto pb = b.positions(), pc = c.positions();
+  for (size_t i = 0; i < pb.size(); ++i) EXPECT_LT(glm::length(pb[i] - pc[i]), 1e-3f) << i;
+}
+
 TEST(SpringSolver, StaysFiniteAtExtremeSettings) {
   const TriMesh mesh = grid(10, 8);
   struct Case {

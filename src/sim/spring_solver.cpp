@@ -153,7 +153,7 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
   };
   struct Raw {
     uint32_t a, b;
-    float k;
+    float k, base;  // scaled stiffness, and what it would be without the scale
   };
   std::vector<Raw> raw;
   raw.reserve(edges.other.size() * 2);
@@ -161,7 +161,7 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
     const float kk = k * 0.5f * (scale(u) + scale(v));
     uint32_t a = m.inverse[u], b = m.inverse[v];
     if (a > b) std::swap(a, b);
-    raw.push_back({a, b, kk});
+    raw.push_back({a, b, kk, k});
   };
   for (size_t a = 0; a < nv; ++a) {
     for (uint32_t s = edges.start[a]; s < edges.start[a + 1]; ++s) {
@@ -170,6 +170,21 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
       if (edges.uses[s] == 2 && edges.opp0[s] != edges.opp1[s])
         add(edges.opp0[s], edges.opp1[s], o.bendStiffness);
     }
+  }
+  // Mass scaling: a node whose springs are stiffer than the uniform skin's gets that much more
+  // mass, so its natural frequency (and the global stable step, set by the stiffest node)
+  // stays that of the uniform skin. Equilibria do not depend on the masses.
+  if (o.scaleMassWithStiffness && !o.stiffnessScale.empty()) {
+    std::vector<double> scaled(nv, 0.0), base(nv, 0.0);
+    for (const Raw& r : raw) {
+      scaled[r.a] += r.k;
+      scaled[r.b] += r.k;
+      base[r.a] += r.base;
+      base[r.b] += r.base;
+    }
+    for (size_t i = 0; i < nv; ++i)
+      if (base[i] > 0.0 && scaled[i] > base[i])
+        m.mass[i] = float(o.vertexMass * scaled[i] / base[i]);
   }
   // Counting sort by the first endpoint so the spring loop walks memory forward.
   std::vector<uint32_t> count(nv + 1, 0);

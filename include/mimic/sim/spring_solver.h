@@ -34,6 +34,9 @@ struct SpringModelOptions {
   float bendStiffness = 40.0f;        // k of the bending springs
   float vertexMass = 0.05f;           // grams per vertex
   std::vector<float> stiffnessScale;  // optional, per vertex (multiplies k), size = vertices
+  // Give nodes with stiffer springs proportionally more mass (see buildSpringModel), so a
+  // stiff nose does not shrink the whole face's time step. Statics are unchanged.
+  bool scaleMassWithStiffness = true;
   Status validate(size_t vertexCount) const;
 };
 
@@ -59,7 +62,10 @@ struct SpringSolverOptions {
   // than it sinks into it or lifts off it, and this keeps a compressed sheet from buckling
   // into the triangulation. F_r += k_n n n^T (P0 - P).
   float restNormalStiffness = 400.0f;
-  float safety = 0.5f;      // fraction of the stable step actually used, (0, 1]
+  // Fraction of the stable step actually used, (0, 1]. The Gershgorin bound is an upper bound
+  // of the stiffest mode, so any value up to 1 is stable; 0.8 leaves room for the springs'
+  // nonlinearity.
+  float safety = 0.8f;
   int maxSubsteps = 10000;  // a frame never takes more (it then reports it could not)
   Status validate() const;
 };
