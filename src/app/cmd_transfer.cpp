@@ -164,6 +164,20 @@ Expected<TriMesh> readFace(const fs::path& path) {
   return readMesh(path, ro);
 }
 
+// The report of a run: to --report (atomically), and as JSON or text on stdout.
+int emitReport(const Opts& o, const fs::path& scene, const TransferReport& rep,
+               const SceneFace& face, size_t vertices) {
+  const Json report = reportJson(rep, face, vertices);
+  if (!o.report.empty())
+    if (Status st = writeFileAtomically(o.report, report.dump(2) + "\n"); !st)
+      return fail(kName, st.error().message);
+  if (o.json)
+    std::cout << report.dump(2) << "\n";
+  else
+    printText(scene, rep);
+  return kExitOk;
+}
+
 int runNew(const Opts& o) {
   const fs::path out = o.out;
   Expected<double> units = parseUnits(o.faceUnits);
@@ -200,15 +214,7 @@ int runNew(const Opts& o) {
   scene.face = in.sceneFace;
   if (Status st = saveScene(out, scene); !st) return fail(kName, st.error().message);
 
-  const Json report = reportJson(r->report, in.sceneFace, in.face.vertexCount());
-  if (!o.report.empty())
-    if (Status st = writeFileAtomically(o.report, report.dump(2) + "\n"); !st)
-      return fail(kName, st.error().message);
-  if (o.json)
-    std::cout << report.dump(2) << "\n";
-  else
-    printText(out, r->report);
-  return kExitOk;
+  return emitReport(o, out, r->report, in.sceneFace, in.face.vertexCount());
 }
 
 int runRerun(const Opts& o) {
@@ -236,15 +242,7 @@ int runRerun(const Opts& o) {
       !st)
     return fail(kName, st.error().message);
 
-  const Json report = reportJson(r->report, sf, face->vertexCount());
-  if (!o.report.empty())
-    if (Status st = writeFileAtomically(o.report, report.dump(2) + "\n"); !st)
-      return fail(kName, st.error().message);
-  if (o.json)
-    std::cout << report.dump(2) << "\n";
-  else
-    printText(scenePath, r->report);
-  return kExitOk;
+  return emitReport(o, scenePath, r->report, sf, face->vertexCount());
 }
 
 }  // namespace
