@@ -137,9 +137,9 @@ TEST(MaskEditActions, KnotInsertionKeepsMuscleAttachmentsInPlace) {
     };
     for (size_t k = 0; k < before.actions.size(); ++k) {
       const ForceField &f0 = before.actions[k].fields[0], &f1 = mask.actions[k].fields[0];
-      EXPECT_LT(glm::length(a.position(f0.origin.x, f0.origin.y) -
-                            b.position(f1.origin.x, f1.origin.y)),
-                tolerance(f0.origin))
+      EXPECT_LT(
+          glm::length(a.position(f0.origin.x, f0.origin.y) - b.position(f1.origin.x, f1.origin.y)),
+          tolerance(f0.origin))
           << before.actions[k].id;
       EXPECT_LT(glm::length(a.position(f0.zone.centre.x, f0.zone.centre.y) -
                             b.position(f1.zone.centre.x, f1.zone.centre.y)),

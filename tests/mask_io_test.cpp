@@ -136,7 +136,9 @@ TEST(MaskIo, SaveIsAtomicAndLeavesNoTemporaryFiles) {
 namespace mimic {
 namespace {
 
-Json refJson() { return Json::parse(serializeMask(referenceMask())); }
+Json refJson() {
+  return Json::parse(serializeMask(referenceMask()));
+}
 
 TEST(MaskIoActions, ActionsSkinAndExpressionsRoundTrip) {
   const WrinkleMask& a = referenceMask();
