@@ -469,28 +469,36 @@ Expected<Scene> loadScene(const fs::path& path) {
   return parseScene(*text, path.string(), path.parent_path());
 }
 
+Ordered skinJson(const SkinParameters& k) {
+  return {{"edge_stiffness", k.edgeStiffness},
+          {"bend_stiffness", k.bendStiffness},
+          {"vertex_mass", k.vertexMass},
+          {"damping", k.damping},
+          {"rest_stiffness", k.restStiffness},
+          {"age0", k.age0},
+          {"age_max", k.ageMax},
+          {"dil_max", k.dilMax},
+          {"age", k.age}};
+}
+
+Ordered cameraJson(const SceneCamera& c) {
+  Ordered camera = {{"yaw", c.yawDegrees}, {"pitch", c.pitchDegrees}};
+  if (c.autoFrame)
+    camera["distance"] = "auto";
+  else
+    camera["distance"] = c.distance;
+  camera["fov"] = c.fovYDegrees;
+  return camera;
+}
+
 std::string serializeScene(const Scene& s, const fs::path& baseDir) {
   // Members are written one per line, keys one per line: diffable and still compact.
   Ordered face = Ordered::object();
   if (!s.face.mask.empty()) face["mask"] = relativePath(s.face.mask, baseDir);
   if (!s.face.mesh.empty()) face["mesh"] = relativePath(s.face.mesh, baseDir);
   if (!s.face.landmarks.empty()) face["landmarks"] = relativePath(s.face.landmarks, baseDir);
-  const SkinParameters& k = s.skin;
-  const Ordered skin = {{"edge_stiffness", k.edgeStiffness},
-                        {"bend_stiffness", k.bendStiffness},
-                        {"vertex_mass", k.vertexMass},
-                        {"damping", k.damping},
-                        {"rest_stiffness", k.restStiffness},
-                        {"age0", k.age0},
-                        {"age_max", k.ageMax},
-                        {"dil_max", k.dilMax},
-                        {"age", k.age}};
-  Ordered camera = {{"yaw", s.camera.yawDegrees}, {"pitch", s.camera.pitchDegrees}};
-  if (s.camera.autoFrame)
-    camera["distance"] = "auto";
-  else
-    camera["distance"] = s.camera.distance;
-  camera["fov"] = s.camera.fovYDegrees;
+  const Ordered skin = skinJson(s.skin);
+  const Ordered camera = cameraJson(s.camera);
   const Ordered lights = {{"key", lightJson(s.lights.key)}, {"fill", lightJson(s.lights.fill)}};
 
   std::string out = "{\n";

@@ -76,28 +76,14 @@ Json summary(const std::string& file, const Scene& s, const WrinkleMask& mask) {
                         {"min", r.min},
                         {"max", r.max}});
   }
-  const SkinParameters& k = s.skin;
   return {{"file", file},
           {"valid", true},
           {"fps", s.fps},
           {"frames", {s.frameStart, s.frameEnd}},
           {"duration", (s.frameEnd - s.frameStart + 1) / s.fps},
           {"face", face},
-          {"skin",
-           {{"edge_stiffness", k.edgeStiffness},
-            {"bend_stiffness", k.bendStiffness},
-            {"vertex_mass", k.vertexMass},
-            {"damping", k.damping},
-            {"rest_stiffness", k.restStiffness},
-            {"age0", k.age0},
-            {"age_max", k.ageMax},
-            {"dil_max", k.dilMax},
-            {"age", k.age}}},
-          {"camera",
-           {{"yaw", s.camera.yawDegrees},
-            {"pitch", s.camera.pitchDegrees},
-            {"distance", s.camera.autoFrame ? Json("auto") : Json(s.camera.distance)},
-            {"fov", s.camera.fovYDegrees}}},
+          {"skin", Json(skinJson(s.skin))},
+          {"camera", Json(cameraJson(s.camera))},
           {"channels", channels}};
 }
 

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
 
 #include "mimic/anim/curve.h"
 #include "mimic/bulge/skin_age.h"
@@ -136,6 +137,10 @@ Expected<Scene> loadScene(const std::filesystem::path& path);
 
 // JSON text with face paths written relative to `baseDir`. Precondition: validateScene ok.
 std::string serializeScene(const Scene& scene, const std::filesystem::path& baseDir);
+
+// The scene file's "skin" and "camera" objects (also what `mimic scene check --json` prints).
+nlohmann::ordered_json skinJson(const SkinParameters& skin);
+nlohmann::ordered_json cameraJson(const SceneCamera& camera);
 // Validates, then writes atomically; paths relative to the file's directory.
 Status saveScene(const std::filesystem::path& path, const Scene& scene);
 
