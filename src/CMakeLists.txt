@@ -11,8 +11,7 @@ add_custom_command(OUTPUT ${MIMIC_EMBEDDED_MASK}
   COMMENT "Embedding the reference wrinkle mask")
 add_library(mimic_core STATIC ${MIMIC_CORE_SOURCES} ${MIMIC_EMBEDDED_MASK})
 target_include_directories(mimic_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_compile_definitions(mimic_core PUBLIC MIMIC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-                                              _USE_MATH_DEFINES)
+target_compile_definitions(mimic_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(mimic_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE mimic_warnings Ceres::ceres OpenMeshCore OpenSubdiv::osdCPU TinyGLTF::TinyGLTF)
@@ -38,8 +37,11 @@ if(MIMIC_BUILD_RENDER)
     target_include_directories(mimic_render PRIVATE ${MIMIC_GENERATED_DIR})
     target_link_libraries(mimic_render PUBLIC mimic_core
                           PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
-    target_compile_definitions(mimic_render PUBLIC MIMIC_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders"
-                                                   MIMIC_HAVE_RENDER=1)
+    target_compile_definitions(mimic_render PUBLIC MIMIC_HAVE_RENDER=1)
+    # Only the shader library needs the source tree's path; keeping it off every other
+    # translation unit keeps their compile commands independent of where the tree lives.
+    set_source_files_properties(render/shader_library.cpp PROPERTIES
+      COMPILE_DEFINITIONS MIMIC_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
   endif()
 endif()
 
