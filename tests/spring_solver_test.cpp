@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -81,6 +82,34 @@ TEST(SpringSolver, ZeroForceLeavesTheFaceExactlyAtRest) {
   const auto p = solver.positions();
   for (size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p[i], mesh.positions[i]) << i;
   EXPECT_EQ(solver.kineticEnergy(), 0.0);
+}
+
+TEST(SpringSolver, RestoringAStateResumesBitForBit) {
+  // A checkpoint is the whole dynamic state: resuming from it must give the same bytes as
+  // never having stopped (the frame evaluator's partial ranges rely on it).
+  const TriMesh mesh = grid(16, 12);
+  SpringSolver a = makeSolver(mesh);
+  std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f));
+  for (size_t i = 0; i < f.size(); ++i) f[i] = {0.0f, std::sin(0.3f * float(i)), 0.4f};
+  ASSERT_TRUE(a.setExternalForces(f).ok());
+  for (int k = 0; k < 5; ++k) a.advance(1.0f / 30.0f);
+  const SpringState mid = a.state();
+  for (int k = 0; k < 5; ++k) a.advance(1.0f / 30.0f);
+
+  SpringSolver b = makeSolver(mesh);
+  ASSERT_TRUE(b.setExternalForces(f).ok());
+  ASSERT_TRUE(b.setState(mid).ok());
+  EXPECT_GT(b.kineticEnergy(), 0.0);  // the velocities came back too
+  for (int k = 0; k < 5; ++k) b.advance(1.0f / 30.0f);
+  EXPECT_EQ(a.state(), b.state());
+
+  SpringSolver other = makeSolver(grid(5, 5));
+  EXPECT_FALSE(other.setState(mid).ok());
+  SpringState bad = mid;
+  bad.velocity[7] = std::numeric_limits<float>::quiet_NaN();
+  const SpringState before = b.state();
+  EXPECT_FALSE(b.setState(bad).ok());
+  EXPECT_EQ(b.state(), before);
 }
 
 TEST(SpringSolver, UniformForceTranslatesByForceOverRestStiffness) {

@@ -358,6 +358,22 @@ void SpringSolver::resetToRest() {
   std::fill(vel_.begin(), vel_.end(), 0.0f);
 }
 
+SpringState SpringSolver::state() const { return SpringState{pos_, vel_}; }
+
+Status SpringSolver::setState(const SpringState& state) {
+  if (state.position.size() != pos_.size() || state.velocity.size() != vel_.size())
+    return Error{"solver state of " + std::to_string(state.position.size() / 3) +
+                 " vertices for a model of " + std::to_string(model_.vertexCount())};
+  const auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
+  if (!finite(state.position) || !finite(state.velocity))
+    return Error{"solver state has non-finite values"};
+  pos_ = state.position;
+  vel_ = state.velocity;
+  return {};
+}
+
 std::vector<glm::vec3> SpringSolver::positions() const {
   std::vector<glm::vec3> out(model_.vertexCount());
   for (size_t i = 0; i < out.size(); ++i)

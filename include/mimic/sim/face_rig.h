@@ -65,6 +65,9 @@ class FaceRig {
   StepSummary advance(float frameTime) { return solver_.advance(frameTime); }
   SettleSummary settle(const SettleOptions& options = {});
   void resetToRest() { solver_.resetToRest(); }
+  // Exact checkpoints of the skin (the amplitudes are not part of it: set them separately).
+  SpringState saveState() const { return solver_.state(); }
+  Status restoreState(const SpringState& state) { return solver_.setState(state); }
 
   std::vector<glm::vec3> positions() const { return solver_.positions(); }
 

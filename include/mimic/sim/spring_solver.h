@@ -77,6 +77,14 @@ struct StepSummary {
   double kineticEnergy = 0;  // after the frame
 };
 
+// The solver's whole dynamic state, copied out exactly (internal layout and vertex order, which
+// only the solver that produced it reads back): an exact checkpoint, so that resuming from it
+// gives the same bytes as never having stopped.
+struct SpringState {
+  std::vector<float> position, velocity;
+  bool operator==(const SpringState&) const = default;
+};
+
 class SpringSolver {
  public:
   // Precondition: options.validate() is ok (checked by create()).
@@ -94,6 +102,9 @@ class SpringSolver {
   StepSummary advance(float frameTime);
 
   void resetToRest();
+  SpringState state() const;
+  // Error (and no change) for a state of another model (wrong sizes) or with non-finite values.
+  Status setState(const SpringState& state);
   std::vector<glm::vec3> positions() const;  // mesh order
   Status setPositions(const std::vector<glm::vec3>& positions);
   double kineticEnergy() const;
