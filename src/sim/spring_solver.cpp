@@ -358,7 +358,9 @@ void SpringSolver::resetToRest() {
   std::fill(vel_.begin(), vel_.end(), 0.0f);
 }
 
-SpringState SpringSolver::state() const { return SpringState{pos_, vel_}; }
+SpringState SpringSolver::state() const {
+  return SpringState{pos_, vel_};
+}
 
 Status SpringSolver::setState(const SpringState& state) {
   if (state.position.size() != pos_.size() || state.velocity.size() != vel_.size())
