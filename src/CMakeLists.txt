@@ -23,6 +23,7 @@ if(MIMIC_BUILD_RENDER)
     find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
     find_package(PkgConfig REQUIRED)
     pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+    find_package(OpenEXR CONFIG REQUIRED)
     # Shaders are read at run time (see shader_library.h) and embedded as a fallback: the
     # generated .inc holds every shaders/*.glsl as a raw string literal.
     file(GLOB MIMIC_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
@@ -36,7 +37,8 @@ if(MIMIC_BUILD_RENDER)
     add_library(mimic_render STATIC ${MIMIC_RENDER_SOURCES} ${MIMIC_EMBEDDED_SHADERS})
     target_include_directories(mimic_render PRIVATE ${MIMIC_GENERATED_DIR})
     target_link_libraries(mimic_render PUBLIC mimic_core
-                          PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
+                          PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL PkgConfig::STB
+                                  OpenEXR::OpenEXR)
     target_compile_definitions(mimic_render PUBLIC MIMIC_HAVE_RENDER=1)
     # Only the shader library needs the source tree's path; keeping it off every other
     # translation unit keeps their compile commands independent of where the tree lives.

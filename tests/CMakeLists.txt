@@ -17,3 +17,9 @@ foreach(src ${MIMIC_TEST_SOURCES})
   add_dependencies(${name} mimic)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The EXR test reads files back with OpenEXR's own API, independently of the writer.
+if(TARGET render_exr_test)
+  find_package(OpenEXR CONFIG REQUIRED)
+  target_link_libraries(render_exr_test PRIVATE OpenEXR::OpenEXR)
+endif()
