@@ -45,9 +45,25 @@ if(MIMIC_BUILD_RENDER)
   endif()
 endif()
 
+# mimic_hid: USB HID dial and button boxes (issue 8). The descriptor parser, recordings,
+# profiles, mapping and take recording are pure code; only the device transport uses hidapi
+# (hidraw backend) and libusb (hotplug), both private.
+file(GLOB MIMIC_HID_SOURCES CONFIGURE_DEPENDS hid/*.cpp)
+if(MIMIC_HID_SOURCES)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
+  pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+  add_library(mimic_hid STATIC ${MIMIC_HID_SOURCES})
+  target_link_libraries(mimic_hid PUBLIC mimic_core
+                        PRIVATE mimic_warnings PkgConfig::HIDAPI PkgConfig::LIBUSB)
+endif()
+
 file(GLOB MIMIC_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
 add_executable(mimic ${MIMIC_APP_SOURCES})
 target_link_libraries(mimic PRIVATE mimic_core mimic_warnings CLI11::CLI11)
 if(TARGET mimic_render)
   target_link_libraries(mimic PRIVATE mimic_render)
+endif()
+if(TARGET mimic_hid)
+  target_link_libraries(mimic PRIVATE mimic_hid)
 endif()

@@ -1,0 +1,174 @@
+// mimic hid: USB HID dial and button boxes (docs/devices.md).
+//   mimic hid decode FILE.hid [--json]   the recording's descriptor and every event decoded
+// Exit codes: 0 ok, 1 unreadable file, 2 usage or a bad recording / descriptor.
+#include <iostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "mimic/hid/recording.h"
+#include "mimic/hid/report_descriptor.h"
+#include "mimic/util/atomic_file.h"
+
+namespace mimic::app {
+namespace {
+
+using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+
+std::string hex4(uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%04x", v);
+  return buf;
+}
+
+Json fieldJson(const hid::Field& f) {
+  Json usages = Json::array();
+  for (const hid::UsageRange& r : f.usages) {
+    if (r.min == r.max)
+      usages.push_back(hid::usageName(r.min));
+    else
+      usages.push_back(hid::usageName(r.min) + " .. " + hid::usageName(r.max));
+  }
+  Json j = {{"report_id", f.reportId},
+            {"bit_offset", f.bitOffset},
+            {"size", f.reportSize},
+            {"count", f.reportCount},
+            {"flags", hid::flagsToString(f.flags)},
+            {"usage_page",
+             f.usages.empty() ? Json(nullptr) : Json(hex4(hid::usagePage(f.usages[0].min)))},
+            {"usages", usages},
+            {"logical", {f.logicalMin, f.logicalMax}},
+            {"physical", {f.physicalMin, f.physicalMax}}};
+  if (f.unit) j["unit"] = hex4(f.unit);
+  if (f.unitExponent) j["unit_exponent"] = f.unitExponent;
+  return j;
+}
+
+Json descriptorJson(const hid::ReportDescriptor& d) {
+  Json reports = Json::array();
+  for (const hid::Report& r : d.reports) {
+    Json fields = Json::array();
+    for (const hid::Field& f : d.fields)
+      if (f.kind == r.kind && f.reportId == r.id) fields.push_back(fieldJson(f));
+    reports.push_back({{"kind", hid::toString(r.kind)},
+                       {"id", r.id},
+                       {"bytes", r.bytes(d.usesReportIds)},
+                       {"fields", fields}});
+  }
+  return {{"bytes", d.bytes.size()},
+          {"report_ids", d.usesReportIds},
+          {"collections", d.collections.size()},
+          {"reports", reports}};
+}
+
+void printDescriptor(const hid::ReportDescriptor& d) {
+  std::cout << "descriptor: " << d.bytes.size() << " bytes, " << d.collections.size()
+            << " collections, " << (d.usesReportIds ? "report ids" : "no report ids") << "\n";
+  for (const hid::Report& r : d.reports) {
+    std::cout << "  " << hid::toString(r.kind) << " report " << int(r.id) << ": "
+              << r.bytes(d.usesReportIds) << " bytes\n";
+    for (const hid::Field& f : d.fields) {
+      if (f.kind != r.kind || f.reportId != r.id) continue;
+      std::cout << "    bit " << f.bitOffset << ": " << f.reportCount << " x " << f.reportSize
+                << " bits, " << hid::flagsToString(f.flags);
+      if (f.isPadding()) {
+        std::cout << ", padding\n";
+        continue;
+      }
+      std::cout << ", logical " << f.logicalMin << ".." << f.logicalMax;
+      if (f.physicalMin != f.logicalMin || f.physicalMax != f.logicalMax)
+        std::cout << ", physical " << f.physicalMin << ".." << f.physicalMax;
+      if (f.unit) std::cout << ", unit " << hex4(f.unit) << " exp " << f.unitExponent;
+      std::cout << ", page " << hex4(hid::usagePage(f.usages[0].min)) << ":";
+      for (const hid::UsageRange& u : f.usages) {
+        std::cout << " " << hid::usageName(u.min).substr(hid::usageName(u.min).find(" / ") + 3);
+        if (u.max != u.min)
+          std::cout << ".." << hid::usageName(u.max).substr(hid::usageName(u.max).find(" / ") + 3);
+      }
+      std::cout << "\n";
+    }
+  }
+}
+
+int runDecode(const std::string& file, bool json) {
+  const char* cmd = "hid decode";
+  Expected<std::string> text = readFile(file);
+  if (!text) return fail(cmd, text.error().message);
+  Expected<hid::HidRecording> rec = hid::parseHidRecording(*text, file);
+  if (!rec) return fail(cmd, rec.error().message, kExitUsage);
+  Expected<hid::ReportDescriptor> desc = hid::parseReportDescriptor(rec->descriptor);
+  if (!desc) return fail(cmd, file + ": R: descriptor " + desc.error().message, kExitUsage);
+  Json events = Json::array();
+  if (!json) {
+    char id[64];
+    std::snprintf(id, sizeof id, "%04x:%04x", rec->vendor, rec->product);
+    std::cout << file << ": " << (rec->name.empty() ? "(unnamed)" : rec->name) << ", bus "
+              << rec->bus << ", " << id << ", " << rec->events.size() << " events\n";
+    printDescriptor(*desc);
+    std::cout << "events:\n";
+  }
+  size_t bad = 0;
+  for (const hid::HidEvent& e : rec->events) {
+    const double t = e.microseconds / 1e6;
+    Expected<hid::DecodedReport> r = hid::decodeInputReport(*desc, e.bytes);
+    if (!r) ++bad;
+    if (json) {
+      Json ev = {{"time", t}};
+      if (!r) {
+        ev["error"] = r.error().message;
+      } else {
+        ev["report_id"] = r->reportId;
+        Json values = Json::array();
+        for (const hid::FieldValue& v : r->values)
+          values.push_back({{"usage", hid::usageName(v.usage)}, {"value", v.value}});
+        ev["values"] = values;
+      }
+      events.push_back(ev);
+      continue;
+    }
+    char ts[32];
+    std::snprintf(ts, sizeof ts, "%10.6f", t);
+    std::cout << "  " << ts;
+    if (!r) {
+      std::cout << "  error: " << r.error().message << "\n";
+      continue;
+    }
+    if (desc->usesReportIds) std::cout << "  report " << int(r->reportId);
+    for (const hid::FieldValue& v : r->values) {
+      const std::string name = hid::usageName(v.usage);
+      std::cout << "  " << name.substr(name.find(" / ") + 3) << "=" << v.value;
+    }
+    std::cout << "\n";
+  }
+  if (json) {
+    Json out = {{"file", file},
+                {"name", rec->name},
+                {"bus", rec->bus},
+                {"vendor", hex4(rec->vendor)},
+                {"product", hex4(rec->product)},
+                {"descriptor", descriptorJson(*desc)},
+                {"events", events},
+                {"bad_events", bad}};
+    std::cout << out.dump(2) << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addHidCommand(CLI::App& app, CommandList& commands) {
+  CLI::App* hid = app.add_subcommand("hid", "USB HID dial and button boxes (docs/devices.md)");
+  hid->require_subcommand(1);
+
+  auto decodeFile = std::make_shared<std::string>();
+  auto decodeJson = std::make_shared<bool>(false);
+  CLI::App* decode = hid->add_subcommand(
+      "decode", "Print a hid-recorder file's parsed descriptor and every event decoded");
+  decode->add_option("file", *decodeFile, "hid-recorder text file (.hid)")->required();
+  decode->add_flag("--json", *decodeJson, "JSON output");
+  commands.push_back({decode, [=] { return runDecode(*decodeFile, *decodeJson); }});
+}
+
+}  // namespace mimic::app

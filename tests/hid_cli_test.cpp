@@ -1,0 +1,67 @@
+// mimic hid decode (and, as they land, the other hid subcommands) run as a user would.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_helpers.h"
+
+namespace {
+
+using mimic::testing_cli::runMimic;
+using mimic::testing_cli::runMimicSplit;
+const std::string kData = MIMIC_TEST_DATA_DIR "/hid/";
+
+TEST(HidCli, DecodeShuttleXpressText) {
+  const auto r = runMimic("hid decode " + kData + "shuttlexpress.hid");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("Input report 0: 5 bytes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bit 8: 1 x 8 bits, Data,Var,Rel, logical 0..255, page 0x0001: Dial"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("bit 24: 13 x 1 bits, Data,Var,Abs, logical 0..1, page 0x0009: Button "
+                       "1..Button 13"),
+            std::string::npos);
+  EXPECT_NE(r.out.find("0.600000  Wheel=3  Dial=0"), std::string::npos);
+}
+
+TEST(HidCli, DecodeShuttleProJson) {
+  const auto r = runMimicSplit("hid decode --json " + kData + "shuttlepro_v2.hid");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["vendor"], "0x0b33");
+  EXPECT_EQ(j["product"], "0x0030");
+  const auto& report = j["descriptor"]["reports"][0];
+  EXPECT_EQ(report["bytes"], 5);
+  EXPECT_EQ(report["fields"][3]["count"], 15);
+  EXPECT_EQ(report["fields"][3]["bit_offset"], 24);
+  EXPECT_EQ(report["fields"][0]["logical"][0], -7);
+  ASSERT_EQ(j["events"].size(), 10u);
+  EXPECT_EQ(j["bad_events"], 0);
+  // Event 8: button 15 (bit 14) down.
+  const auto& values = j["events"][8]["values"];
+  EXPECT_EQ(values[2 + 14]["usage"], "Button / Button 15");
+  EXPECT_EQ(values[2 + 14]["value"], 1);
+  EXPECT_EQ(j["events"][5]["values"][0]["value"], -7);
+}
+
+TEST(HidCli, DecodeErrors) {
+  auto r = runMimicSplit("hid decode /nonexistent.hid");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("mimic hid decode: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent.hid"), std::string::npos) << r.err;
+
+  const std::string bad = testing::TempDir() + "bad_descriptor.hid";
+  { std::ofstream(bad) << "N: broken\nR: 3 a1 01 c0\nR: 1 c0\n"; }
+  r = runMimicSplit("hid decode " + bad);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(bad + ":3: a second R: line"), std::string::npos) << r.err;
+
+  { std::ofstream(bad) << "R: 2 a1 01\n"; }
+  r = runMimicSplit("hid decode " + bad);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("collection(s) left open"), std::string::npos) << r.err;
+
+  EXPECT_EQ(runMimic("hid").code, 2);
+}
+
+}  // namespace
