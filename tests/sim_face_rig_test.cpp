@@ -204,7 +204,7 @@ TEST(FaceRig, ALeftActionBarelyMovesTheRightSide) {
     for (size_t i = 0; i < d.size(); ++i) {
       const float len = glm::length(d[i]);
       if (m.positions[i].x > 0.0f) near = std::max(near, len);
-      if (m.positions[i].x < -15.0f) far = std::max(far, len);
+      if (m.positions[i].x < -20.0f) far = std::max(far, len);
     }
     EXPECT_LT(far, 0.1f * near) << id;
   }

@@ -72,18 +72,53 @@ TEST(MuscleRig, LinearFieldsScaleWithAmplitudeAndClampAboveTheMaximum) {
 }
 
 TEST(MuscleRig, FieldsAreLocalAndFollowTheirZones) {
-  // Every linear-type field acts only where its zone weight is positive.
+  // Every field acts around its zone: blurred by kFieldSmoothing, so some of it spills over
+  // the zone's border (more for a small zone), but it stays centred on the zone.
   for (size_t a = 0; a < rig().actionCount(); ++a) {
     const ActionInfluence& inf = rig().influence(a);
     if (!inf.jaws.empty()) continue;
-    EXPECT_FALSE(inf.vertices.empty()) << rig().action(a).id;
-    EXPECT_LT(inf.vertices.size(), face().mesh.vertexCount() / 4) << rig().action(a).id;
-    for (uint32_t v : inf.vertices) {
+    const std::string& id = rig().action(a).id;
+    EXPECT_FALSE(inf.vertices.empty()) << id;
+    EXPECT_LT(inf.vertices.size(), face().mesh.vertexCount() / 3) << id;
+    double inside = 0.0, total = 0.0;
+    glm::dvec2 centroid(0.0);
+    for (size_t k = 0; k < inf.vertices.size(); ++k) {
+      const glm::dvec2 uv(face().mesh.uvs[inf.vertices[k]]);
       double w = 0.0;
-      for (const ForceField& f : rig().action(a).fields)
-        w = std::max(w, zoneWeight(f.zone, glm::dvec2(face().mesh.uvs[v])));
-      ASSERT_GT(w, 0.0) << rig().action(a).id;
+      for (const ForceField& f : rig().action(a).fields) w = std::max(w, zoneWeight(f.zone, uv));
+      const double len = glm::length(inf.forces[k]);
+      total += len;
+      centroid += len * uv;
+      if (w > 0.0) inside += len;
     }
+    EXPECT_GT(inside, 0.35 * total) << id;
+    if (rig().action(a).fields.size() == 1) {
+      const MaskZone& z = rig().action(a).fields[0].zone;
+      const glm::dvec2 q = (centroid / total - z.centre) / z.radii;
+      EXPECT_LT(glm::length(q), 0.6) << id;
+    }
+  }
+}
+
+TEST(MuscleRig, ForcesGoWithTheSkinsAreaNotTheMeshDensity) {
+  // The same field on a mesh twice as fine in each direction: four times the nodes, each
+  // with a quarter of the force, so the skin is pulled as hard (the total force is the same).
+  TessellationOptions fine;
+  fine.samplesPerPatch = 4;  // face() has 2
+  fine.wrinkleRefinement = 1;
+  const MaskMesh fineFace = *tessellateMask(referenceMask(), fine);
+  const MuscleRig fineRig = *MuscleRig::create(fineFace, referenceMask());
+  for (const char* id : {"zygomatic_major_l", "frontalis_inner_r", "corrugator_l"}) {
+    const auto totalForce = [&](const MuscleRig& r) {
+      glm::dvec3 sum(0.0);
+      for (const glm::vec3& f : r.influence(*r.find(id)).forces) sum += glm::dvec3(f);
+      return sum;
+    };
+    const glm::dvec3 coarse = totalForce(rig()), dense = totalForce(fineRig);
+    EXPECT_LT(glm::length(dense - coarse), 0.05 * glm::length(coarse)) << id;
+    EXPECT_GT(fineRig.influence(*fineRig.find(id)).vertices.size(),
+              3 * rig().influence(*rig().find(id)).vertices.size())
+        << id;
   }
 }
 

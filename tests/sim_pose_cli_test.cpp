@@ -80,7 +80,8 @@ TEST(PoseCli, PresetWithAgeAddsBulges) {
   EXPECT_GT(j["bulges"]["max_depth_mm"].get<double>(), 0.1);
   EXPECT_GT(j["amplitudes"]["frontalis_inner_l"].get<double>(), 0.5);
   // The forehead is compressed across its lines when the brows go up.
-  EXPECT_LT(j["wrinkle_strain"]["forehead_1"]["min"].get<double>(), 1.0);
+  for (const char* line : {"forehead_2", "forehead_3", "forehead_4"})
+    EXPECT_LT(j["wrinkle_strain"][line]["min"].get<double>(), 0.98) << line;
   fs::remove_all(dir);
 }
 

@@ -41,10 +41,78 @@ struct Node {
   glm::dvec2 uv;
 };
 
+// A third of the area of the triangles around each vertex (mm^2).
+std::vector<double> vertexAreas(const TriMesh& mesh) {
+  std::vector<double> area(mesh.vertexCount(), 0.0);
+  for (const std::array<uint32_t, 3>& t : mesh.triangles) {
+    const glm::dvec3 a(mesh.positions[t[0]]), b(mesh.positions[t[1]]), c(mesh.positions[t[2]]);
+    const double third = glm::length(glm::cross(b - a, c - a)) / 6.0;
+    for (uint32_t v : t) area[v] += third;
+  }
+  return area;
+}
+
+// A Gaussian blur of a per-vertex field over the sprung grid, by arc length along its rows,
+// then along its columns (separable), each sample weighted by the length it stands for so that
+// a graded grid blurs like a uniform one.
+void blurAlong(std::vector<glm::dvec3>& field, const std::vector<glm::vec3>& p,
+               const std::vector<uint32_t>& line, double sigma) {
+  const size_t n = line.size();
+  std::vector<double> s(n, 0.0), ds(n, 0.0);
+  for (size_t k = 1; k < n; ++k)
+    s[k] = s[k - 1] + glm::length(glm::dvec3(p[line[k]] - p[line[k - 1]]));
+  for (size_t k = 0; k < n; ++k) ds[k] = 0.5 * (s[std::min(k + 1, n - 1)] - s[k > 0 ? k - 1 : 0]);
+  std::vector<glm::dvec3> out(n, glm::dvec3(0.0));
+  const double reach = 3.0 * sigma, inv = 1.0 / (2.0 * sigma * sigma);
+  size_t lo = 0;
+  for (size_t k = 0; k < n; ++k) {
+    while (s[k] - s[lo] > reach) ++lo;
+    double total = 0.0;
+    for (size_t j = lo; j < n && s[j] - s[k] <= reach; ++j) {
+      const double d = s[j] - s[k], w = std::exp(-d * d * inv) * ds[j];
+      out[k] += w * field[line[j]];
+      total += w;
+    }
+    if (total > 0.0) out[k] /= total;
+  }
+  for (size_t k = 0; k < n; ++k) field[line[k]] = out[k];
+}
+
+void blurOverGrid(std::vector<glm::dvec3>& field, const MaskMesh& mesh, double sigma,
+                  bool alongColumns = true) {
+  if (sigma <= 0.0 || mesh.columns < 2 || mesh.rows < 2) return;
+  std::vector<uint32_t> line;
+  for (int r = 0; r < mesh.rows; ++r) {
+    line.clear();
+    for (int c = 0; c < mesh.columns; ++c) line.push_back(mesh.vertex(c, r));
+    blurAlong(field, mesh.mesh.positions, line, sigma);
+  }
+  for (int c = 0; alongColumns && c < mesh.columns; ++c) {
+    line.clear();
+    for (int r = 0; r < mesh.rows; ++r) line.push_back(mesh.vertex(c, r));
+    blurAlong(field, mesh.mesh.positions, line, sigma);
+  }
+}
+
 class FieldBuilder {
  public:
-  FieldBuilder(const MaskMesh& rest, const WrinkleMask& mask)
-      : rest_(rest), surface_(mask.surface()) {}
+  FieldBuilder(const MaskMesh& rest, const WrinkleMask& mask, const MuscleRigOptions& options)
+      : rest_(rest),
+        surface_(mask.surface()),
+        area_(vertexAreas(rest.mesh)),
+        smoothing_(options.fieldSmoothing) {}
+
+  // A field's strength is a force density: a node carries the force of the skin it stands
+  // for (strength * A / kFieldReferenceArea for a node of area A), so the same muscle pulls the
+  // same way on a coarse, a fine or a graded mesh. Per-node forces would press 4x harder where
+  // a graded grid is 2x finer, around every wrinkle line, and fold the skin there.
+  double areaWeight(size_t i) const { return area_[i] / kFieldReferenceArea; }
+
+  static double maxStrength(const FacialAction& a) {
+    double m = 0.0;
+    for (const ForceField& f : a.fields) m = std::max(m, std::abs(f.strength));
+    return m;
+  }
 
   glm::dvec3 at(glm::dvec2 uv) const { return surface_.position(uv.x, uv.y); }
   glm::dvec3 dv(glm::dvec2 uv) const { return surface_.evaluate(uv.x, uv.y).dv; }
@@ -108,13 +176,18 @@ class FieldBuilder {
     j.pivot = 0.5 * (left + right);
     j.axis = direction(right - left);
     j.maxAngle = f.param * M_PI / 180.0;
+    // A displacement target like the rest feedback it works with, so per node (not per area).
     j.stiffness = f.strength;
     glm::dvec3 centroid(0.0);
     double total = 0.0;
+    std::vector<glm::dvec3> weight(rest_.mesh.vertexCount(), glm::dvec3(0.0));
+    for (size_t i = 0; i < weight.size(); ++i) weight[i].x = jawWeight(f.zone, node(i).uv);
+    // Across the lips the jaw's band is the mouth line itself: blurred along the rows only.
+    blurOverGrid(weight, rest_, smoothing_, false);
     for (size_t i = 0; i < rest_.mesh.vertexCount(); ++i) {
       const Node x = node(i);
-      const double w = jawWeight(f.zone, x.uv);
-      if (w <= 0.0) continue;
+      const double w = weight[i].x;
+      if (w <= 1e-6) continue;
       j.vertices.push_back(uint32_t(i));
       j.weights.push_back(float(w));
       j.offsets.push_back(glm::vec3(x.p - j.pivot));
@@ -138,14 +211,34 @@ class FieldBuilder {
     const size_t n = rest_.mesh.vertexCount();
     for (const ForceField& f : a.fields)
       if (f.type == ForceType::Jaw) inf.jaws.push_back(jaw(f));
+    std::vector<glm::dvec3> density(n, glm::dvec3(0.0));
+    bool any = false;
     for (size_t i = 0; i < n; ++i) {
       const Node x = node(i);
-      glm::dvec3 total(0.0);
       for (const ForceField& f : a.fields)
-        if (f.type != ForceType::Jaw) total += force(f, x);
-      if (total == glm::dvec3(0.0)) continue;
+        if (f.type != ForceType::Jaw) density[i] += force(f, x);
+      any = any || density[i] != glm::dvec3(0.0);
+    }
+    if (!any) return inf;
+    // Blurred in each node's own frame: the tangential pull and the push along the normal
+    // apart, so a field that slides the skin still slides it after the blur.
+    std::vector<glm::dvec3> normalPart(n, glm::dvec3(0.0));
+    for (size_t i = 0; i < n; ++i) {
+      const glm::dvec3 nn = node(i).n;
+      normalPart[i].x = glm::dot(density[i], nn);
+      density[i] -= normalPart[i].x * nn;
+    }
+    blurOverGrid(density, rest_, smoothing_);
+    blurOverGrid(normalPart, rest_, smoothing_);
+    for (size_t i = 0; i < n; ++i) {
+      const glm::dvec3 nn = node(i).n;
+      density[i] = tangential(density[i], nn) + normalPart[i].x * nn;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      // Below this the blur's far tail: nothing a node would feel, and it keeps actions sparse.
+      if (glm::length(density[i]) < 1e-6 * std::max(1.0, maxStrength(a))) continue;
       inf.vertices.push_back(uint32_t(i));
-      inf.forces.push_back(glm::vec3(total));
+      inf.forces.push_back(glm::vec3(density[i] * areaWeight(i)));
     }
     return inf;
   }
@@ -153,6 +246,8 @@ class FieldBuilder {
  private:
   const MaskMesh& rest_;
   CardinalSurface surface_;
+  std::vector<double> area_;
+  double smoothing_;
 };
 
 glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
@@ -163,7 +258,15 @@ glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
 
 }  // namespace
 
-Expected<MuscleRig> MuscleRig::create(const MaskMesh& rest, const WrinkleMask& mask) {
+Status MuscleRigOptions::validate() const {
+  if (!(fieldSmoothing >= 0.0 && fieldSmoothing <= 100.0))
+    return Error{"muscle rig: field smoothing must be in [0, 100] mm"};
+  return {};
+}
+
+Expected<MuscleRig> MuscleRig::create(const MaskMesh& rest, const WrinkleMask& mask,
+                                      const MuscleRigOptions& options) {
+  if (Status st = options.validate(); !st) return st.error();
   if (mask.actions.empty()) return Error{"the mask '" + mask.name + "' defines no facial actions"};
   const size_t n = rest.mesh.vertexCount();
   if (rest.mesh.uvs.size() != n || rest.mesh.normals.size() != n)
@@ -173,7 +276,7 @@ Expected<MuscleRig> MuscleRig::create(const MaskMesh& rest, const WrinkleMask& m
   rig.actions_ = mask.actions;
   rig.expressions_ = mask.expressions;
   rig.vertexCount_ = n;
-  const FieldBuilder builder(rest, mask);
+  const FieldBuilder builder(rest, mask, options);
   for (const FacialAction& a : mask.actions) {
     ActionInfluence inf = builder.build(a);
     if (inf.vertices.empty() && inf.jaws.empty())

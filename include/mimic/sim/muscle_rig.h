@@ -44,6 +44,14 @@ namespace mimic {
 
 // What one action does at amplitude 1, on this face: sparse per-vertex forces, plus the jaw's
 // rotation (not linear in the amplitude, so kept as geometry).
+// Fields are blurred over the skin with a Gaussian of this standard deviation (mm, by arc
+// length over the sprung grid): a force density that steps from full to nothing over a few
+// triangles shears the skin into folds of the triangulation, the real muscle's pull does not.
+inline constexpr double kFieldSmoothing = 6.0;
+// Field strengths are forces on this much skin (mm^2: what a node of the default grid stands
+// for away from the wrinkle lines).
+inline constexpr double kFieldReferenceArea = 3.5;
+
 struct ActionInfluence {
   std::vector<uint32_t> vertices;  // mesh order, ascending
   std::vector<glm::vec3> forces;   // at amplitude 1, g mm/s^2
@@ -59,9 +67,15 @@ struct ActionInfluence {
   std::vector<Jaw> jaws;
 };
 
+struct MuscleRigOptions {
+  double fieldSmoothing = kFieldSmoothing;  // mm, in [0, 100]; 0 = the fields as authored
+  Status validate() const;
+};
+
 class MuscleRig {
  public:
-  static Expected<MuscleRig> create(const MaskMesh& rest, const WrinkleMask& mask);
+  static Expected<MuscleRig> create(const MaskMesh& rest, const WrinkleMask& mask,
+                                    const MuscleRigOptions& options = {});
 
   size_t actionCount() const { return actions_.size(); }
   size_t vertexCount() const { return vertexCount_; }
