@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   CommandList commands;
   // MIMIC_COMMANDS (each subcommand registers itself here)
   addBakeCommand(app, commands);
+  addHidCommand(app, commands);
   addSceneCommand(app, commands);
   addTransferCommand(app, commands);
   addPoseCommand(app, commands);
