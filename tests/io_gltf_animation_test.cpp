@@ -241,7 +241,8 @@ TEST_F(GltfAnimation, ToleranceBoundsWhatIsLeftOut) {
   TestFrame f = bumped(rest, w, 3, 1);
   // Every other vertex drifts by less than the tolerance, as the far skin does in a simulation.
   for (size_t v = size_t(3 * w); v < f.positions.size(); ++v) f.positions[v].y += 4e-4f;
-  GltfAnimationOptions o;  // defaults: 1e-3 mm, 1e-4
+  GltfAnimationOptions o;
+  o.positionTolerance = 1e-3;
   Expected<GltfAnimationSummary> s = writeFrames(rest, {f}, o, path("t.glb"));
   ASSERT_TRUE(s.ok()) << s.error().message;
   EXPECT_EQ(s->storedPositionOffsets, size_t(3 * w));
@@ -270,6 +271,7 @@ TEST_F(GltfAnimation, ToleranceBoundsWhatIsLeftOut) {
 TEST_F(GltfAnimation, FrameAtRestHasAnAllZeroTargetWithoutData) {
   const TriMesh rest = grid(6, 6);
   GltfAnimationOptions o;
+  o.positionTolerance = 1e-3;
   std::vector<TestFrame> frames = {{1, rest.positions, rest.normals}, bumped(rest, 6, 2, 2)};
   Expected<GltfAnimationSummary> s = writeFrames(rest, frames, o, path("z.glb"));
   ASSERT_TRUE(s.ok()) << s.error().message;
@@ -292,6 +294,7 @@ TEST_F(GltfAnimation, LargeMeshesUseUnsignedIntSparseIndices) {
   // A moving vertex past index 65535 must decode at the right place.
   f.positions.back().z += 2.0f;
   GltfAnimationOptions o;
+  o.positionTolerance = 1e-3;
   ASSERT_TRUE(writeFrames(rest, {f}, o, path("big.glb")).ok());
   tinygltf::Model m;
   std::string err;

@@ -64,10 +64,10 @@ struct GltfAnimationOptions {
   double fps = 24.0;  // > 0, <= 1000
   MorphInterpolation interpolation = MorphInterpolation::Linear;
   // A vertex whose offset from the rest mesh is at most this in every coordinate is left out
-  // of a frame's target. 1 micrometre: far below what a render resolves, and the back of the
-  // mask, which the skin's springs move by nanometres, costs nothing.
-  double positionTolerance = 1e-3;  // mm, >= 0
-  double normalTolerance = 1e-4;    // unit-normal components, >= 0
+  // of a frame's target. 10 micrometres is a thirtieth of a pixel of a 720p close-up of the
+  // face; on the demo shot it halves the stored positions against 1 um (docs/bake.md).
+  double positionTolerance = 0.01;  // mm, >= 0
+  double normalTolerance = 1e-3;    // unit-normal components (0.06 degrees), >= 0
   std::string name = "mimic_face";  // node, mesh and animation name
   // Written under asset.extras.mimic next to the animation's own fields; must be an object.
   nlohmann::json metadata = nlohmann::json::object();
