@@ -3,6 +3,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
+
 #include "cli_helpers.h"
 
 namespace {
@@ -62,6 +65,60 @@ TEST(HidCli, DecodeErrors) {
   EXPECT_NE(r.err.find("collection(s) left open"), std::string::npos) << r.err;
 
   EXPECT_EQ(runMimic("hid").code, 2);
+}
+
+TEST(HidCli, ReplayWritesATakeIntoTheScene) {
+  const std::string dir = testing::TempDir();
+  const std::string scene = dir + "hid_replay_in.mimic", out = dir + "hid_replay_out.mimic";
+  {
+    std::ofstream(scene) << R"({"format": "mimic-scene", "version": 1, "fps": 24,
+                               "frames": [1, 48], "channels": []})";
+  }
+  std::filesystem::remove(out);
+  const std::string profile = std::string(MIMIC_SOURCE_DIR) + "/data/devices/";
+  auto r =
+      runMimicSplit("hid replay " + kData + "shuttlexpress.hid --profile " + profile +
+                    "contour_shuttlexpress.json --scene " + scene + " --out " + out + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["events"], 11);
+  EXPECT_EQ(j["channels"]["action:frontalis_inner_l"]["samples"], 4);
+  EXPECT_EQ(j["channels"]["action:frontalis_inner_l"]["keys"], 3);
+  // The written scene is valid and has the four brow channels.
+  auto check = runMimicSplit("scene check --json " + out);
+  ASSERT_EQ(check.code, 0) << check.err;
+  const auto s = nlohmann::json::parse(check.out);
+  ASSERT_EQ(s["channels"].size(), 4u);
+  EXPECT_NEAR(s["channels"][0]["max"].get<double>(), 0.06, 1e-12);
+
+  // The ShuttlePRO recording through the ShuttleXpress profile: refused, naming both ids.
+  r = runMimicSplit("hid replay " + kData + "shuttlepro_v2.hid --profile " + profile +
+                    "contour_shuttlexpress.json --scene " + scene + " --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is a profile for 0b33:0020"), std::string::npos) << r.err;
+  // A profile error names the file and JSON path.
+  const std::string bad = dir + "hid_bad_profile.json";
+  {
+    std::ofstream(bad) << R"({"format": "mimic-hid-profile", "version": 1,
+        "match": {"vendor": "0x0b33", "product": "0x0020"},
+        "bindings": [{"control": "Dial", "target": "age", "gain": true}]})";
+  }
+  r = runMimicSplit("hid replay " + kData + "shuttlexpress.hid --profile " + bad + " --scene " +
+                    scene + " --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(bad + ": /bindings/0/gain: must be a number"), std::string::npos) << r.err;
+  // A binding to an action the scene's mask lacks is refused and nothing is written.
+  {
+    std::ofstream(bad) << R"({"format": "mimic-hid-profile", "version": 1,
+        "match": {"vendor": "0x0b33", "product": "0x0020"},
+        "bindings": [{"control": "Dial", "target": "action:no_such_muscle"}]})";
+  }
+  std::filesystem::remove(out);
+  r = runMimicSplit("hid replay " + kData + "shuttlexpress.hid --profile " + bad + " --scene " +
+                    scene + " --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no_such_muscle"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // mimic hid: USB HID dial and button boxes (docs/devices.md).
 //   mimic hid decode FILE.hid [--json]   the recording's descriptor and every event decoded
+//   mimic hid replay FILE.hid --profile P --scene S --out S2   a recorded session as keys
 // Exit codes: 0 ok, 1 unreadable file, 2 usage or a bad recording / descriptor.
 #include <iostream>
 #include <string>
@@ -7,8 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "mimic/hid/mapping.h"
 #include "mimic/hid/recording.h"
 #include "mimic/hid/report_descriptor.h"
+#include "mimic/hid/session.h"
+#include "mimic/mask/mask_io.h"
 #include "mimic/util/atomic_file.h"
 
 namespace mimic::app {
@@ -156,6 +160,92 @@ int runDecode(const std::string& file, bool json) {
   return kExitOk;
 }
 
+struct ReplayArgs {
+  std::string file, profile, scene, out;
+  int startFrame = 0;
+  bool startGiven = false;
+  double tolerance = 0.005;
+  bool json = false;
+};
+
+int runReplay(const ReplayArgs& a) {
+  const char* cmd = "hid replay";
+  Expected<std::string> text = readFile(a.file);
+  if (!text) return fail(cmd, text.error().message);
+  Expected<hid::HidRecording> rec = hid::parseHidRecording(*text, a.file);
+  if (!rec) return fail(cmd, rec.error().message, kExitUsage);
+  Expected<std::string> profileText = readFile(a.profile);
+  if (!profileText) return fail(cmd, profileText.error().message);
+  Expected<hid::Profile> profile = hid::parseProfile(*profileText, a.profile);
+  if (!profile) return fail(cmd, profile.error().message, kExitUsage);
+  hid::DeviceIdentity id;
+  id.vendor = rec->vendor;
+  id.product = rec->product;
+  if (profile->match.vendor &&
+      (*profile->match.vendor != id.vendor ||
+       (profile->match.product && *profile->match.product != id.product))) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s is a profile for %04x:%04x, %s was recorded from %04x:%04x",
+                  a.profile.c_str(), *profile->match.vendor, profile->match.product.value_or(0),
+                  a.file.c_str(), id.vendor, id.product);
+    return fail(cmd, buf, kExitUsage);
+  }
+  Expected<std::string> sceneText = readFile(a.scene);
+  if (!sceneText) return fail(cmd, sceneText.error().message);
+  Expected<Scene> scene = parseScene(*sceneText, a.scene, fs::path(a.scene).parent_path());
+  if (!scene) return fail(cmd, scene.error().message, kExitUsage);
+  WrinkleMask loaded;
+  if (!scene->face.mask.empty()) {
+    Expected<WrinkleMask> m = loadMask(scene->face.mask);
+    if (!m) return fail(cmd, a.scene + ": /face/mask: " + m.error().message);
+    loaded = std::move(m).value();
+  }
+  const WrinkleMask& mask = scene->face.mask.empty() ? referenceMask() : loaded;
+  hid::ReplayOptions options;
+  options.startAtSceneStart = !a.startGiven;
+  options.startFrame = a.startFrame;
+  if (!(a.tolerance > 0.0 && a.tolerance < 1.0))
+    return fail(cmd, "--tolerance must be in (0, 1)", kExitUsage);
+  options.take.tolerance = a.tolerance;
+  Expected<hid::ReplaySummary> r = hid::replayIntoScene(*rec, *profile, *scene, options);
+  if (!r) return fail(cmd, a.file + ": " + r.error().message, kExitUsage);
+  std::vector<std::string> actions, wrinkles;
+  for (const FacialAction& x : mask.actions) actions.push_back(x.id);
+  for (const Wrinkle& w : mask.wrinkles) wrinkles.push_back(w.id);
+  if (Status s = validateSceneTargets(*scene, actions, wrinkles, a.profile); !s)
+    return fail(cmd, s.error().message + " (a binding names a channel the scene's mask lacks)",
+                kExitUsage);
+  if (Status s = saveScene(a.out, *scene); !s) return fail(cmd, s.error().message);
+  Json channels = Json::object();
+  for (const auto& [target, n] : r->samples)
+    channels[target] = {{"samples", n}, {"keys", r->keys.at(target)}};
+  if (a.json) {
+    std::cout << Json{{"recording", a.file},
+                      {"profile", profile->name},
+                      {"out", a.out},
+                      {"events", r->events},
+                      {"bad_reports", r->badReports},
+                      {"frames", {r->firstFrame, r->lastFrame}},
+                      {"channels", channels},
+                      {"commands", r->commands}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << a.file << ": " << r->events << " events through " << profile->name << ", frames "
+            << r->firstFrame << ".." << r->lastFrame << " -> " << a.out << "\n";
+  for (const auto& [target, n] : r->samples)
+    std::cout << "  " << target << ": " << n << " samples -> " << r->keys.at(target) << " keys\n";
+  if (!r->commands.empty()) {
+    std::cout << "  commands:";
+    for (const std::string& c : r->commands) std::cout << " " << c;
+    std::cout << "\n";
+  }
+  if (r->badReports)
+    std::cout << "  " << r->badReports << " reports the descriptor does not declare\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 void addHidCommand(CLI::App& app, CommandList& commands) {
@@ -169,6 +259,23 @@ void addHidCommand(CLI::App& app, CommandList& commands) {
   decode->add_option("file", *decodeFile, "hid-recorder text file (.hid)")->required();
   decode->add_flag("--json", *decodeJson, "JSON output");
   commands.push_back({decode, [=] { return runDecode(*decodeFile, *decodeJson); }});
+
+  auto ra = std::make_shared<ReplayArgs>();
+  CLI::App* replay = hid->add_subcommand(
+      "replay", "Feed a hid-recorder file through a profile into a scene's channels as one take");
+  replay->add_option("file", ra->file, "hid-recorder text file (.hid)")->required();
+  replay->add_option("--profile", ra->profile, "mapping profile (data/devices/*.json)")->required();
+  replay->add_option("--scene", ra->scene, "scene to record into (.mimic)")->required();
+  replay->add_option("--out", ra->out, "scene to write (atomically; may be --scene)")->required();
+  replay
+      ->add_option("--start-frame", ra->startFrame,
+                   "frame of the recording's time 0 "
+                   "(default: the scene's first frame)")
+      ->each([ra](const std::string&) { ra->startGiven = true; });
+  replay->add_option("--tolerance", ra->tolerance,
+                     "key reduction tolerance, fraction of each channel's range (0.005)");
+  replay->add_flag("--json", ra->json, "JSON summary");
+  commands.push_back({replay, [ra] { return runReplay(*ra); }});
 }
 
 }  // namespace mimic::app
