@@ -4,13 +4,13 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "image_size.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/util/atomic_file.h"
 #include "mimic/util/json_reader.h"
@@ -31,16 +31,6 @@ struct SnapshotOpts {
   int samples = 4;
   bool wireframe = false;
 };
-
-// "1280x720" -> {1280, 720}; empty on anything else or outside 1..16384.
-std::optional<std::pair<int, int>> parseSize(const std::string& text) {
-  static const std::regex pattern("([0-9]{1,5})[xX]([0-9]{1,5})");
-  std::smatch m;
-  if (!std::regex_match(text, m, pattern)) return std::nullopt;
-  const int w = std::stoi(m[1]), h = std::stoi(m[2]);
-  if (w < 1 || h < 1 || w > 16384 || h > 16384) return std::nullopt;
-  return std::pair{w, h};
-}
 
 #ifdef MIMIC_HAVE_RENDER
 
@@ -104,7 +94,7 @@ Expected<std::vector<Marker>> readMarkers(const std::string& path, float radius)
 }
 
 int runSnapshot(const SnapshotOpts& o) {
-  const std::optional<std::pair<int, int>> size = parseSize(o.size);
+  const std::optional<std::pair<int, int>> size = parseImageSize(o.size);
   if (!size)
     return fail(kName, "--size: expected WIDTHxHEIGHT in 1..16384, got '" + o.size + "'",
                 kExitUsage);
