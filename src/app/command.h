@@ -36,5 +36,6 @@ void addTransferCommand(CLI::App& app, CommandList& commands);
 void addPoseCommand(CLI::App& app, CommandList& commands);
 void addActionsCommand(CLI::App& app, CommandList& commands);
 void addHidCommand(CLI::App& app, CommandList& commands);
+void addRenderCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   CommandList commands;
   // MIMIC_COMMANDS (each subcommand registers itself here)
   addHidCommand(app, commands);
+  addRenderCommand(app, commands);
   addSceneCommand(app, commands);
   addTransferCommand(app, commands);
   addPoseCommand(app, commands);
