@@ -51,13 +51,22 @@ struct Shot {
 Shot makeShot(ImageFormat format) {
   Shot s;
   Expected<Scene> scene = parseScene(kShot, "bench shot", ".");
-  if (!scene) return s.error = scene.error().message, s;
+  if (!scene) {
+    s.error = scene.error().message;
+    return s;
+  }
   Expected<FrameEvaluator> evaluator = FrameEvaluator::create(*scene, referenceMask());
-  if (!evaluator) return s.error = evaluator.error().message, s;
+  if (!evaluator) {
+    s.error = evaluator.error().message;
+    return s;
+  }
   ShotRenderOptions options;
   options.format = format;  // 1280x720, 4 samples: the command's defaults
   Expected<std::unique_ptr<ShotRenderer>> r = ShotRenderer::create(std::move(*evaluator), options);
-  if (!r) return s.error = r.error().message, s;
+  if (!r) {
+    s.error = r.error().message;
+    return s;
+  }
   s.renderer = std::move(*r);
   s.file = std::filesystem::temp_directory_path() /
            ("mimic_render_frames_bench_" + std::to_string(getpid()) + "." + toString(format));
