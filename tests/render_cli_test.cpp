@@ -152,7 +152,7 @@ TEST_F(RenderCliTest, RendersPngFramesThatShowTheFace) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("frame 1 [1/2] " + out("png/f_001.png")));
   EXPECT_THAT(r.out, HasSubstr("frame 8 [2/2] " + out("png/f_008.png")));
-  EXPECT_THAT(r.out, HasSubstr("simulation "));
+  EXPECT_THAT(r.out, HasSubstr(" ms (simulation "));
   EXPECT_THAT(r.out, HasSubstr("rendered 2 of 2 frames"));
   Expected<RgbaImage> first = readPng(dir_ / "png/f_001.png");
   Expected<RgbaImage> last = readPng(dir_ / "png/f_008.png");

@@ -118,11 +118,11 @@ void RenderProgress::printLine(const FrameReport& frame) {
     out_ << " exists, skipped\n";
     return;
   }
-  const FrameReport& t = frame;
-  out_ << " " << fixed(frame.seconds, 3) << " s (simulation " << fixed(t.simulation, 3)
-       << ", bulge " << fixed(t.bulge, 3) << ", normals " << fixed(t.normals, 3) << ", draw "
-       << fixed(t.draw, 3) << ", read-back " << fixed(t.readBack, 3) << ", write "
-       << fixed(t.write, 3) << ")";
+  // Milliseconds: a bulge pass takes a fraction of one.
+  const auto ms = [](double seconds) { return fixed(1e3 * seconds, 1); };
+  out_ << " " << ms(frame.seconds) << " ms (simulation " << ms(frame.simulation) << ", bulge "
+       << ms(frame.bulge) << ", normals " << ms(frame.normals) << ", draw " << ms(frame.draw)
+       << ", read-back " << ms(frame.readBack) << ", write " << ms(frame.write) << ")";
   if (frame.warmupFrames > 0) out_ << ", " << frame.warmupFrames << " warm-up frames";
   if (frame.unstable) out_ << ", UNSTABLE simulation (substep limit hit)";
   out_ << "\n" << std::flush;

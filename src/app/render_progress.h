@@ -2,13 +2,13 @@
 // Progress of `mimic render`: what a person at a terminal, a log file and a program each want.
 //  - tty: one line on stdout, rewritten in place ("\r" + erase to end of line): frame,
 //    position, percentage, frames per second and the estimated time left; a newline at the end.
-//  - lines: one line per frame on stdout (frame, file, seconds and the per-stage times), for
+//  - lines: one line per frame on stdout (frame, file, milliseconds, per stage too), for
 //    logs and render-farm task output.
 //  - json: one JSON object per line on stdout: {"event": "frame", "frame", "index", "total",
 //    "file", "status" ("ok", "failed" or "skipped"), "seconds", "simulation", "bulge",
-//    "normals", "draw", "read_back", "write", "warmup_frames", "unstable"} (and "error" for a
-//    failed frame), then {"event": "done", "frames", "rendered", "skipped", "failed" (the
-//    frame numbers), "seconds", "fps"}.
+//    "normals", "draw", "read_back", "write" (all in seconds), "warmup_frames", "unstable"} (and
+//    "error" for a failed frame), then {"event": "done", "frames", "rendered", "skipped", "failed"
+//    (the frame numbers), "seconds", "fps"}.
 // A failed frame is also reported on stderr in every mode ("mimic render: frame 12: ..."), so a
 // scheduler's error log holds it. Auto is tty when stdout is a terminal, lines otherwise.
 
