@@ -83,6 +83,106 @@ TEST(SpringSolver, ZeroForceLeavesTheFaceExactlyAtRest) {
   EXPECT_EQ(solver.kineticEnergy(), 0.0);
 }
 
+// eq. 9 stepped the plain way, in double, straight from the model: forces summed over all
+// springs first, then symplectic Euler with the exact damping decay.
+std::vector<glm::dvec3> referenceSteps(const SpringModel& m, const SpringSolverOptions& so,
+                                       std::vector<glm::dvec3> x,
+                                       const std::vector<glm::dvec3>& ext, double dt, int steps) {
+  const size_t n = m.vertexCount();
+  std::vector<glm::dvec3> v(n, glm::dvec3(0.0)), f(n);
+  for (int t = 0; t < steps; ++t) {
+    for (size_t i = 0; i < n; ++i) {
+      const glm::dvec3 d = glm::dvec3(m.restX[i], m.restY[i], m.restZ[i]) - x[i];
+      const glm::dvec3 nn(m.normal[3 * i], m.normal[3 * i + 1], m.normal[3 * i + 2]);
+      f[i] = ext[i] + double(so.restStiffness) * d +
+             double(so.restNormalStiffness) * glm::dot(nn, d) * nn;
+    }
+    for (size_t s = 0; s < m.springCount(); ++s) {
+      const glm::dvec3 d = x[m.springB[s]] - x[m.springA[s]];
+      const double len = glm::length(d);
+      const glm::dvec3 fs = double(m.stiffness[s]) * (len - double(m.restLength[s])) / len * d;
+      f[m.springA[s]] += fs;
+      f[m.springB[s]] -= fs;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      v[i] = (v[i] + dt / double(m.mass[i]) * f[i]) *
+             std::exp(-double(so.damping) * dt / double(m.mass[i]));
+      x[i] += dt * v[i];
+    }
+  }
+  return x;
+}
+
+TEST(SpringSolver, StepMatchesThePlainEquations) {
+  // The solver's single sweep (forces summed in registers, vertices integrated as soon as their
+  // springs are done) against eq. 9 summed the plain way in double: the same physics, only the
+  // float rounding differs. A grid far from rest with stiffness varying per vertex and a force
+  // on every vertex, so every term and every spring matters.
+  const TriMesh mesh = grid(23, 17);
+  SpringModelOptions mo;
+  mo.stiffnessScale.resize(mesh.vertexCount());
+  for (size_t i = 0; i < mo.stiffnessScale.size(); ++i)
+    mo.stiffnessScale[i] = 0.5f + float(i % 7) * 0.3f;
+  SpringSolver solver = makeSolver(mesh, mo);
+  const SpringModel& m = solver.model();
+  const size_t n = m.vertexCount();
+  std::vector<glm::vec3> p = solver.positions(), f(n);
+  for (size_t i = 0; i < n; ++i) {
+    p[i] += glm::vec3(0.3f * std::sin(1.7f * float(i)), 0.2f * std::cos(0.9f * float(i)),
+                      0.4f * std::sin(0.3f * float(i)));
+    f[i] = {std::sin(0.5f * float(i)), 2.0f, -1.0f};
+  }
+  ASSERT_TRUE(solver.setPositions(p).ok());
+  ASSERT_TRUE(solver.setExternalForces(f).ok());
+  std::vector<glm::dvec3> x(n), ext(n);
+  for (size_t i = 0; i < n; ++i) {
+    x[i] = glm::dvec3(p[m.order[i]]);
+    ext[i] = glm::dvec3(f[m.order[i]]);
+  }
+  const float dt = solver.stableTimeStep();
+  for (int k = 0; k < 40; ++k) solver.step(dt);
+  const std::vector<glm::dvec3> expected = referenceSteps(m, {}, x, ext, dt, 40);
+  const std::vector<glm::vec3> got = solver.positions();
+  double worst = 0.0, moved = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    worst = std::max(worst, glm::length(glm::dvec3(got[m.order[i]]) - expected[i]));
+    moved = std::max(moved, glm::length(expected[i] - x[i]));
+  }
+  EXPECT_GT(moved, 0.05);  // the test moves the mesh
+  EXPECT_LT(worst, 2e-5);  // float rounding over 40 steps, not a different equation
+}
+
+TEST(SpringSolver, SpringOrderAndDirectionInTheModelDoNotMatter) {
+  // The step sorts the springs by their smaller end itself: a model listing them backwards,
+  // each from its larger end, moves the same way (the sums run in another order, so the
+  // floats may differ in the last bits).
+  const TriMesh mesh = grid(14, 11);
+  SpringModel model = *buildSpringModel(mesh);
+  SpringModel flipped = model;
+  std::reverse(flipped.springA.begin(), flipped.springA.end());
+  std::reverse(flipped.springB.begin(), flipped.springB.end());
+  std::reverse(flipped.stiffness.begin(), flipped.stiffness.end());
+  std::reverse(flipped.restLength.begin(), flipped.restLength.end());
+  std::swap(flipped.springA, flipped.springB);
+  SpringSolver a(std::move(model), {}), b(std::move(flipped), {});
+  std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f));
+  f[30] = {0.0f, 0.0f, 40.0f};
+  f[77] = {25.0f, -10.0f, 0.0f};
+  ASSERT_TRUE(a.setExternalForces(f).ok());
+  ASSERT_TRUE(b.setExternalForces(f).ok());
+  for (int k = 0; k < 10; ++k) {
+    a.advance(1.0f / 30.0f);
+    b.advance(1.0f / 30.0f);
+  }
+  const auto pa = a.positions(), pb = b.positions();
+  double moved = 0.0;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_LT(glm::length(pa[i] - pb[i]), 1e-4f) << "vertex " << i;
+    moved = std::max(moved, double(glm::length(pa[i] - mesh.positions[i])));
+  }
+  EXPECT_GT(moved, 0.05);
+}
+
 TEST(SpringSolver, UniformForceTranslatesByForceOverRestStiffness) {
   // A uniform force leaves every spring at rest length; only F_r = k (P0 - P) resists.
   const TriMesh mesh = grid(12, 10);

@@ -1,9 +1,18 @@
 // SpringSolver against a plain edge-scatter symplectic-Euler reference on the same meshes
 // (grids of 10k, 40k, 160k vertices, in their own order and shuffled), the model build, and
-// one 30 fps animation frame of the default face with its muscles. Counters: ns per spring-step and
-// per vertex-step (the ratio to the reference is the quotient of the two benchmarks' figures).
+// one 30 fps animation frame of the default face with its muscles.
+//
+// BM_ReferenceEdgeScatter: the reference alone (springs = edges, the mesh's own order).
+// BM_SpringSolverStep: the solver's step(), with the reference stepped on the same mesh and the
+// same springs in the same iterations, each timed on this thread's CPU clock, so the ratio
+// (reference / solver) is measured under the same machine load: on a shared machine it is the
+// robust figure. Counters in ns: spring_step_ns, vertex_step_ns (the solver), ref_spring_step_ns,
+// ratio_to_reference, and vs_blender = 400 ns / vertex_step_ns, where 400 ns per vertex-step is
+// the figure for Blender 3.4's soft body (goal springs, 10 steps per frame; not run
+// here).
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <numeric>
 #include <random>
 
@@ -54,9 +63,13 @@ int sideFor(int64_t vertices) {
   return int(std::lround(std::sqrt(double(vertices))));
 }
 
-// The reference: springs = mesh edges in file order, AoS positions, scatter per edge.
-void BM_ReferenceEdgeScatter(benchmark::State& state) {
-  const TriMesh mesh = gridMesh(sideFor(state.range(0)), state.range(1) != 0);
+double threadSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> meshEdges(const TriMesh& mesh) {
   std::vector<std::pair<uint32_t, uint32_t>> edges;
   for (const auto& t : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
@@ -65,20 +78,32 @@ void BM_ReferenceEdgeScatter(benchmark::State& state) {
     }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<float> rest(edges.size());
-  std::vector<glm::vec3> x = mesh.positions, v(x.size(), glm::vec3(0.0f)), f(x.size());
-  for (size_t s = 0; s < edges.size(); ++s)
-    rest[s] = glm::length(x[edges[s].second] - x[edges[s].first]);
-  x[0].z += 0.5f;  // something to do
-  const float k = 100.0f, dt = 1e-3f, invM = 10.0f;
-  for (auto _ : state) {
+  return edges;
+}
+
+// The reference: AoS positions in the mesh's order, springs sorted by (a, b), one scatter per
+// spring, then symplectic Euler with a constant decay.
+struct Reference {
+  std::vector<std::pair<uint32_t, uint32_t>> springs;
+  std::vector<float> rest;
+  std::vector<glm::vec3> x, v, f;
+
+  Reference(const TriMesh& mesh, std::vector<std::pair<uint32_t, uint32_t>> s)
+      : springs(std::move(s)), x(mesh.positions), v(x.size(), glm::vec3(0.0f)), f(x.size()) {
+    rest.resize(springs.size());
+    for (size_t i = 0; i < springs.size(); ++i)
+      rest[i] = glm::length(x[springs[i].second] - x[springs[i].first]);
+    x[0].z += 0.5f;  // something to do
+  }
+  void step() {
+    const float k = 100.0f, dt = 1e-3f, invM = 10.0f;
     std::fill(f.begin(), f.end(), glm::vec3(0.0f));
-    for (size_t s = 0; s < edges.size(); ++s) {
-      const glm::vec3 d = x[edges[s].second] - x[edges[s].first];
+    for (size_t s = 0; s < springs.size(); ++s) {
+      const glm::vec3 d = x[springs[s].second] - x[springs[s].first];
       const float len = glm::length(d);
       const glm::vec3 fs = k * (len - rest[s]) / len * d;
-      f[edges[s].first] += fs;
-      f[edges[s].second] -= fs;
+      f[springs[s].first] += fs;
+      f[springs[s].second] -= fs;
     }
     for (size_t i = 0; i < x.size(); ++i) {
       v[i] = 0.999f * (v[i] + dt * invM * f[i]);
@@ -86,7 +111,13 @@ void BM_ReferenceEdgeScatter(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(x.data());
   }
-  perStep(state, edges.size(), x.size());
+};
+
+void BM_ReferenceEdgeScatter(benchmark::State& state) {
+  const TriMesh mesh = gridMesh(sideFor(state.range(0)), state.range(1) != 0);
+  Reference ref(mesh, meshEdges(mesh));
+  for (auto _ : state) ref.step();
+  perStep(state, ref.springs.size(), ref.x.size());
 }
 
 void BM_SpringSolverStep(benchmark::State& state) {
@@ -111,13 +142,38 @@ void BM_SpringSolverStep(benchmark::State& state) {
     model = std::move(edgesOnly);
   }
   const size_t springs = model.springCount(), vertices = model.vertexCount();
+  // The reference on the same springs, in mesh vertex numbers and sorted like its edges.
+  std::vector<std::pair<uint32_t, uint32_t>> same(springs);
+  for (size_t s = 0; s < springs; ++s) {
+    const uint32_t a = model.order[model.springA[s]], b = model.order[model.springB[s]];
+    same[s] = {std::min(a, b), std::max(a, b)};
+  }
+  std::sort(same.begin(), same.end());
+  Reference ref(mesh, std::move(same));
   SpringSolver solver(std::move(model), {});
   auto p = solver.positions();
   p[0].z += 0.5f;
   (void)solver.setPositions(p);
   const float dt = solver.stableTimeStep();
-  for (auto _ : state) solver.step(dt);
-  perStep(state, springs, vertices);
+  double ours = 0.0, theirs = 0.0;
+  for (auto _ : state) {
+    const double t0 = threadSeconds();
+    solver.step(dt);
+    const double t1 = threadSeconds();
+    ref.step();
+    const double t2 = threadSeconds();
+    ours += t1 - t0;
+    theirs += t2 - t1;
+    state.SetIterationTime(t1 - t0);
+  }
+  const double steps = double(state.iterations());
+  const double perSpring = 1e9 * ours / steps / double(springs);
+  const double perVertex = 1e9 * ours / steps / double(vertices);
+  state.counters["spring_step_ns"] = perSpring;
+  state.counters["vertex_step_ns"] = perVertex;
+  state.counters["ref_spring_step_ns"] = 1e9 * theirs / steps / double(springs);
+  state.counters["ratio_to_reference"] = theirs / ours;
+  state.counters["vs_blender"] = 400.0 / perVertex;
 }
 
 void BM_BuildSpringModel(benchmark::State& state) {
@@ -150,6 +206,7 @@ BENCHMARK(BM_ReferenceEdgeScatter)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SpringSolverStep)
     ->ArgsProduct({{10000, 40000, 160000}, {0, 1}, {0, 1}})
+    ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DefaultFaceFrame30fps)->Unit(benchmark::kMillisecond);

@@ -10,8 +10,10 @@
 // vertex (the spring takes the mean of its ends), so thin eyelids and a stiff nose coexist.
 // Units: millimetres, grams, seconds; forces in g mm / s^2 (micronewtons).
 //
-// SpringSolver owns the state (positions, velocities: structure of arrays, in an internal
-// cache-friendly vertex order chosen at construction) and advances it with symplectic Euler.
+// SpringSolver owns the state (positions, velocities: plain float arrays, four floats per
+// vertex, in an internal cache-friendly vertex order chosen when the model is built) and
+// advances it with symplectic Euler. A step is one sweep over the springs sorted by their
+// smaller end, integrating each vertex as soon as its springs are summed (see step()).
 // advance(frameTime) splits the frame into substeps no longer than the stable step computed
 // from the stiffest node (Gershgorin bound on M^-1 K); damping is applied as the exact decay
 // exp(-h dt / m), which is stable for any h. So no option value that passes validate() can
@@ -89,6 +91,13 @@ class SpringSolver {
   // External forces per vertex in mesh order (empty = none); they stay until changed.
   Status setExternalForces(const std::vector<glm::vec3>& forces);
   // One symplectic-Euler step of exactly dt seconds (dt <= stableTimeStep() for stability).
+  // All forces come from the positions at the start of the step. Single-threaded and
+  // deterministic: the same state, forces and dt give the same bits, on any x86-64 (the AVX2
+  // and SSE2 kernels run the same IEEE operations) and whether or not the run was interrupted
+  // and resumed from a checkpoint. Summation order, per vertex: the rest feedback
+  // (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) plus the spring forces, which are summed in the
+  // order of the springs sorted by their smaller end (a vertex's own springs as the smaller
+  // end first added together, then to the sum so far).
   void step(float dt);
   // Advances one animation frame of `frameTime` seconds in stable substeps.
   StepSummary advance(float frameTime);
@@ -103,15 +112,21 @@ class SpringSolver {
 
  private:
   void computeStableStep();
+  void buildSweep();
 
   SpringModel model_;
   SpringSolverOptions options_;
-  // Per-attribute arrays (positions, velocities, forces), each xyz-interleaved: the spring
-  // loop reads both ends of a spring, and one cache line per end beats three.
-  std::vector<float> pos_, vel_, force_, external_, rest_, normal_, invMass_;
+  // Per-vertex attributes, four floats per vertex (x, y, z, 0): a spring reads each end with
+  // one aligned 16-byte load, in one cache line.
+  std::vector<float> pos_, vel_, force_, external_, rest_, normal_;
+  std::vector<float> invMass_;
   std::vector<float> decay_, dtInvMass_;  // per vertex, for the substep decayDt_
   float decayDt_ = -1.0f;
   float stableDt_ = 0.0f;
+  // The springs in the step's order (by smaller end, which comes first), padded to whole
+  // groups of the kernel with zero-stiffness, zero-length springs.
+  std::vector<uint32_t> sweepA_, sweepB_;
+  std::vector<float> sweepK_, sweepL_;
 };
 
 }  // namespace mimic
