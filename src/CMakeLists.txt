@@ -23,6 +23,7 @@ if(MIMIC_BUILD_RENDER)
     find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
     find_package(PkgConfig REQUIRED)
     pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+    find_package(OpenEXR CONFIG REQUIRED)
     # Shaders are read at run time (see shader_library.h) and embedded as a fallback: the
     # generated .inc holds every shaders/*.glsl as a raw string literal.
     file(GLOB MIMIC_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
@@ -36,7 +37,8 @@ if(MIMIC_BUILD_RENDER)
     add_library(mimic_render STATIC ${MIMIC_RENDER_SOURCES} ${MIMIC_EMBEDDED_SHADERS})
     target_include_directories(mimic_render PRIVATE ${MIMIC_GENERATED_DIR})
     target_link_libraries(mimic_render PUBLIC mimic_core
-                          PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
+                          PRIVATE mimic_warnings OpenGL::OpenGL OpenGL::EGL PkgConfig::STB
+                                  OpenEXR::OpenEXR)
     target_compile_definitions(mimic_render PUBLIC MIMIC_HAVE_RENDER=1)
     # Only the shader library needs the source tree's path; keeping it off every other
     # translation unit keeps their compile commands independent of where the tree lives.
@@ -45,9 +47,25 @@ if(MIMIC_BUILD_RENDER)
   endif()
 endif()
 
+# mimic_hid: USB HID dial and button boxes (issue 8). The descriptor parser, recordings,
+# profiles, mapping and take recording are pure code; only the device transport uses hidapi
+# (hidraw backend) and libusb (hotplug), both private.
+file(GLOB MIMIC_HID_SOURCES CONFIGURE_DEPENDS hid/*.cpp)
+if(MIMIC_HID_SOURCES)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
+  pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+  add_library(mimic_hid STATIC ${MIMIC_HID_SOURCES})
+  target_link_libraries(mimic_hid PUBLIC mimic_core
+                        PRIVATE mimic_warnings PkgConfig::HIDAPI PkgConfig::LIBUSB)
+endif()
+
 file(GLOB MIMIC_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
 add_executable(mimic ${MIMIC_APP_SOURCES})
 target_link_libraries(mimic PRIVATE mimic_core mimic_warnings CLI11::CLI11)
 if(TARGET mimic_render)
   target_link_libraries(mimic PRIVATE mimic_render)
+endif()
+if(TARGET mimic_hid)
+  target_link_libraries(mimic PRIVATE mimic_hid)
 endif()

@@ -592,6 +592,38 @@ void SpringSolver::resetToRest() {
   std::fill(vel_.begin(), vel_.end(), 0.0f);
 }
 
+SpringState SpringSolver::state() const {
+  // x, y, z per vertex (the kernel's fourth lane is always 0 and stays inside).
+  const size_t n = model_.vertexCount();
+  SpringState s;
+  s.position.resize(3 * n);
+  s.velocity.resize(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < 3; ++c) {
+      s.position[3 * i + c] = pos_[4 * i + c];
+      s.velocity[3 * i + c] = vel_[4 * i + c];
+    }
+  return s;
+}
+
+Status SpringSolver::setState(const SpringState& state) {
+  const size_t n = model_.vertexCount();
+  if (state.position.size() != 3 * n || state.velocity.size() != 3 * n)
+    return Error{"solver state of " + std::to_string(state.position.size() / 3) +
+                 " vertices for a model of " + std::to_string(n)};
+  const auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
+  if (!finite(state.position) || !finite(state.velocity))
+    return Error{"solver state has non-finite values"};
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < 3; ++c) {
+      pos_[4 * i + c] = state.position[3 * i + c];
+      vel_[4 * i + c] = state.velocity[3 * i + c];
+    }
+  return {};
+}
+
 std::vector<glm::vec3> SpringSolver::positions() const {
   std::vector<glm::vec3> out(model_.vertexCount());
   for (size_t i = 0; i < out.size(); ++i)
