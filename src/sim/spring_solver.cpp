@@ -128,9 +128,6 @@ inline F4 operator-(F4 a, F4 b) {
 inline F4 operator*(F4 a, F4 b) {
   return {_mm_mul_ps(a.v, b.v)};
 }
-inline F4 operator/(F4 a, F4 b) {
-  return {_mm_div_ps(a.v, b.v)};
-}
 inline F4 sqrt4(F4 a) {
   return {_mm_sqrt_ps(a.v)};
 }
@@ -178,9 +175,6 @@ inline F4 operator-(F4 a, F4 b) {
 }
 inline F4 operator*(F4 a, F4 b) {
   return map(a, b, [](float x, float y) { return x * y; });
-}
-inline F4 operator/(F4 a, F4 b) {
-  return map(a, b, [](float x, float y) { return x / y; });
 }
 inline F4 sqrt4(F4 a) {
   return {{std::sqrt(a.v[0]), std::sqrt(a.v[1]), std::sqrt(a.v[2]), std::sqrt(a.v[3])}};
