@@ -67,6 +67,25 @@ TEST(HidCli, DecodeErrors) {
   EXPECT_EQ(runMimic("hid").code, 2);
 }
 
+TEST(HidCli, ListAndRecordWithoutADevice) {
+  auto r = runMimicSplit("hid list --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["devices"].is_array());
+  for (const auto& d : j["devices"]) {
+    EXPECT_TRUE(d.contains("vendor") && d.contains("usage_page") && d.contains("can_open"));
+    if (!d["can_open"].get<bool>()) EXPECT_TRUE(d.contains("why_not"));
+  }
+  EXPECT_EQ(runMimic("hid list").code, 0);
+  r = runMimicSplit("hid record --device shuttle --out " + testing::TempDir() + "x.hid");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--device must be VID:PID"), std::string::npos) << r.err;
+  r = runMimicSplit("hid record --device /dev/hidraw9999 --out " + testing::TempDir() + "x.hid");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no HID device /dev/hidraw9999"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(testing::TempDir() + "x.hid"));
+}
+
 TEST(HidCli, ReplayWritesATakeIntoTheScene) {
   const std::string dir = testing::TempDir();
   const std::string scene = dir + "hid_replay_in.mimic", out = dir + "hid_replay_out.mimic";

@@ -1,13 +1,19 @@
 // mimic hid: USB HID dial and button boxes (docs/devices.md).
 //   mimic hid decode FILE.hid [--json]   the recording's descriptor and every event decoded
 //   mimic hid replay FILE.hid --profile P --scene S --out S2   a recorded session as keys
+//   mimic hid list [--json]              devices, identities, whether they can be opened
+//   mimic hid record --device VID:PID --out FILE.hid [--seconds N]
 // Exit codes: 0 ok, 1 unreadable file, 2 usage or a bad recording / descriptor.
 #include <iostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include <csignal>
+#include <thread>
 #include "command.h"
+
+#include "mimic/hid/device_manager.h"
 #include "mimic/hid/mapping.h"
 #include "mimic/hid/recording.h"
 #include "mimic/hid/report_descriptor.h"
@@ -246,6 +252,110 @@ int runReplay(const ReplayArgs& a) {
   return kExitOk;
 }
 
+int runList(bool json) {
+  const std::vector<hid::DeviceInfo> devices = hid::enumerateDevices(true);
+  if (json) {
+    Json list = Json::array();
+    for (const hid::DeviceInfo& d : devices) {
+      Json j = {{"path", d.path},
+                {"vendor", hex4(d.identity.vendor)},
+                {"product", hex4(d.identity.product)},
+                {"serial", d.identity.serial},
+                {"interface", d.identity.interfaceNumber},
+                {"usage_page", hex4(d.identity.usagePage)},
+                {"usage", hex4(d.identity.usage)},
+                {"manufacturer", d.manufacturer},
+                {"name", d.product},
+                {"can_open", d.canOpen}};
+      if (!d.canOpen) j["why_not"] = d.whyNot;
+      list.push_back(j);
+    }
+    std::cout << Json{{"devices", list}}.dump(2) << "\n";
+    return kExitOk;
+  }
+  if (devices.empty()) std::cout << "no HID devices (hidraw)\n";
+  for (const hid::DeviceInfo& d : devices) {
+    char id[32];
+    std::snprintf(id, sizeof id, "%04x:%04x", d.identity.vendor, d.identity.product);
+    std::cout << d.path << "  " << id << "  " << d.manufacturer << " " << d.product << "  serial '"
+              << d.identity.serial << "' interface " << d.identity.interfaceNumber << "  usage "
+              << hid::usageName(hid::makeUsage(d.identity.usagePage, d.identity.usage)) << "\n    "
+              << (d.canOpen ? "can be opened" : "cannot be opened: " + d.whyNot) << "\n";
+  }
+  return kExitOk;
+}
+
+std::atomic<bool> gStopRecording{false};
+extern "C" void onSigint(int) {
+  gStopRecording = true;
+}
+
+struct RecordArgs {
+  std::string device;  // VID:PID, or a /dev/hidrawN path
+  std::string out;
+  double seconds = 0.0;  // 0: until Ctrl-C
+};
+
+int runRecord(const RecordArgs& a) {
+  const char* cmd = "hid record";
+  unsigned vid = 0, pid = 0;
+  const bool byPath = a.device.rfind("/dev/", 0) == 0;
+  if (!byPath && std::sscanf(a.device.c_str(), "%x:%x", &vid, &pid) != 2)
+    return fail(cmd, "--device must be VID:PID in hex (0b33:0020) or a /dev/hidrawN path",
+                kExitUsage);
+  if (!(a.seconds >= 0.0)) return fail(cmd, "--seconds must be >= 0", kExitUsage);
+  std::vector<hid::DeviceInfo> all = hid::enumerateDevices(true);
+  const hid::DeviceInfo* info = nullptr;
+  for (const hid::DeviceInfo& d : all)
+    if (byPath ? d.path == a.device : (d.identity.vendor == vid && d.identity.product == pid)) {
+      info = &d;
+      break;
+    }
+  if (!info) return fail(cmd, "no HID device " + a.device + " (see mimic hid list)");
+  if (!info->canOpen) return fail(cmd, info->whyNot);
+  Expected<std::vector<uint8_t>> desc = hid::readReportDescriptor(info->path);
+  if (!desc) return fail(cmd, desc.error().message);
+  hid::HidRecording rec;
+  rec.name = info->manufacturer.empty() ? info->product : info->manufacturer + " " + info->product;
+  rec.bus = 3;
+  rec.vendor = info->identity.vendor;
+  rec.product = info->identity.product;
+  rec.descriptor = *desc;
+  hid::DeviceManager::Options options;
+  options.useHotplug = false;
+  const std::string path = info->path;
+  options.filter = [path](const hid::DeviceInfo& d) { return d.path == path; };
+  Expected<std::unique_ptr<hid::DeviceManager>> manager = hid::DeviceManager::create(options);
+  if (!manager) return fail(cmd, manager.error().message);
+  std::signal(SIGINT, onSigint);
+  std::cerr << "recording " << path << " (" << rec.name << ")"
+            << (a.seconds > 0 ? "" : "; Ctrl-C stops") << "\n";
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<uint64_t> t0;
+  bool removed = false;
+  while (!gStopRecording && !removed) {
+    const hid::ManagerFrame frame = (*manager)->poll(1.0 / 60.0);
+    for (const std::string& m : frame.messages) {
+      std::cerr << m << "\n";
+      if (m.rfind("removed ", 0) == 0) removed = true;
+    }
+    for (const auto& r : (*manager)->lastRawReports()) {
+      if (!t0) t0 = r.microseconds;
+      rec.events.push_back({r.microseconds - *t0, r.bytes});
+    }
+    if (a.seconds > 0 &&
+        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.seconds))
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(16));
+  }
+  std::signal(SIGINT, SIG_DFL);
+  const std::string text =
+      hid::serializeHidRecording(rec, {"recorded by mimic hid record from " + path, rec.name});
+  if (Status s = writeFileAtomically(a.out, text); !s) return fail(cmd, s.error().message);
+  std::cerr << a.out << ": " << rec.events.size() << " events\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 void addHidCommand(CLI::App& app, CommandList& commands) {
@@ -259,6 +369,20 @@ void addHidCommand(CLI::App& app, CommandList& commands) {
   decode->add_option("file", *decodeFile, "hid-recorder text file (.hid)")->required();
   decode->add_flag("--json", *decodeJson, "JSON output");
   commands.push_back({decode, [=] { return runDecode(*decodeFile, *decodeJson); }});
+
+  auto listJson = std::make_shared<bool>(false);
+  CLI::App* list = hid->add_subcommand(
+      "list", "HID devices with identity, usage and whether they can be opened");
+  list->add_flag("--json", *listJson, "JSON output");
+  commands.push_back({list, [=] { return runList(*listJson); }});
+
+  auto rec = std::make_shared<RecordArgs>();
+  CLI::App* record = hid->add_subcommand(
+      "record", "Record a device's descriptor and input reports as a hid-recorder file");
+  record->add_option("--device", rec->device, "VID:PID (hex) or /dev/hidrawN")->required();
+  record->add_option("--out", rec->out, "hid-recorder file to write (atomically)")->required();
+  record->add_option("--seconds", rec->seconds, "stop after this long (default: Ctrl-C)");
+  commands.push_back({record, [=] { return runRecord(*rec); }});
 
   auto ra = std::make_shared<ReplayArgs>();
   CLI::App* replay = hid->add_subcommand(

@@ -22,6 +22,7 @@ void DeviceSession::report(std::span<const uint8_t> bytes, uint64_t microseconds
 MapperOutput DeviceSession::endFrame(double seconds) {
   coalesce(pending_);
   MapperOutput out = mapper_.update(pending_, seconds);
+  frame_.swap(pending_);
   pending_.clear();
   return out;
 }

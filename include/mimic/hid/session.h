@@ -37,6 +37,8 @@ class DeviceSession {
   void report(std::span<const uint8_t> bytes, uint64_t microseconds);
   // Ends a UI frame of `seconds`: the frame's events coalesced and mapped.
   MapperOutput endFrame(double seconds);
+  // The last frame's control events, coalesced (what learn mode watches).
+  const std::vector<ControlEvent>& frameEvents() const { return frame_; }
 
   ControlDecoder& decoder() { return decoder_; }
   Mapper& mapper() { return mapper_; }
@@ -48,6 +50,7 @@ class DeviceSession {
   ControlDecoder decoder_;
   Mapper mapper_;
   std::vector<ControlEvent> pending_;
+  std::vector<ControlEvent> frame_;
   size_t bad_ = 0;
   std::string lastError_;
 };
