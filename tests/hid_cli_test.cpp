@@ -74,7 +74,9 @@ TEST(HidCli, ListAndRecordWithoutADevice) {
   ASSERT_TRUE(j["devices"].is_array());
   for (const auto& d : j["devices"]) {
     EXPECT_TRUE(d.contains("vendor") && d.contains("usage_page") && d.contains("can_open"));
-    if (!d["can_open"].get<bool>()) EXPECT_TRUE(d.contains("why_not"));
+    if (!d["can_open"].get<bool>()) {
+      EXPECT_TRUE(d.contains("why_not"));
+    }
   }
   EXPECT_EQ(runMimic("hid list").code, 0);
   r = runMimicSplit("hid record --device shuttle --out " + testing::TempDir() + "x.hid");
