@@ -224,6 +224,9 @@ TEST(HidDescriptor, MalformedDescriptorsNameTheByte) {
   EXPECT_NE(parseError({0xc0}).find("byte 0: End Collection without an open collection"),
             std::string::npos);
   EXPECT_NE(parseError({0xb4}).find("Pop without a Push"), std::string::npos);
+  EXPECT_NE(parseError({0x09, 0x30, 0x15, 0x05, 0x25, 0x01, 0x75, 0x08, 0x95, 0x01, 0x81, 0x02})
+                .find("byte 10: Logical Minimum 5 is above Logical Maximum 1"),
+            std::string::npos);
   EXPECT_NE(parseError({0x85, 0x00}).find("Report ID 0 is outside 1..255"), std::string::npos);
   EXPECT_NE(parseError({0x19, 0x09, 0x29, 0x02}).find("above Usage Maximum"), std::string::npos);
   EXPECT_NE(

@@ -71,7 +71,9 @@ TEST(HidTake, WritesKeysInTheTakeSpanAndRevertsExactly) {
   for (int f = 12; f <= 36; ++f) rec.add("age", f / 24.0, 50 + 10 * (f - 12) / 24.0);
   rec.add("action:jaw_open", 0.5, 0.3);
   rec.add("action:jaw_open", 0.6, 0.4);
-  rec.add("playhead", 0.5, 12);  // not a channel: ignored
+  rec.add("playhead", 0.5, 12);           // not a channel: ignored
+  rec.add("action:jaw_open", 0.55, 0.9);  // back in time (a loop): dropped
+  rec.add("age", 1.5, NAN);               // not finite: dropped
   std::unique_ptr<SceneTake> take = rec.finish({0.005, 1 / 24.0});
   EXPECT_TRUE(rec.empty());
   EXPECT_EQ(take->samplesRecorded().at("age"), 25u);

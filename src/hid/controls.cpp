@@ -105,6 +105,8 @@ ControlDecoder ControlDecoder::create(ReportDescriptor descriptor, uint16_t vend
         relative = quirk->fix == QuirkFix::CounterToRelative;
         counter = quirk->fix == QuirkFix::CounterToRelative;
       }
+      // A counter needs at least three values to tell a direction.
+      if (int64_t(f.logicalMax) - f.logicalMin < 2) counter = false;
       relative = relative || counter;
       if (f.reportSize == 1 && !relative && f.logicalMax - f.logicalMin == 1) {
         c.kind = ControlKind::Button;

@@ -205,6 +205,9 @@ class Parser {
     f.logicalMax = global_.logicalMin < 0 ? global_.logicalMax : int32_t(global_.logicalMaxRaw);
     if (global_.logicalMin >= 0 && global_.logicalMaxRaw > uint32_t(INT32_MAX))
       f.logicalMax = INT32_MAX;
+    if (f.logicalMin > f.logicalMax && f.reportCount > 0 && !(flags & field_flag::kConstant))
+      return errorAt(at, "Logical Minimum " + std::to_string(f.logicalMin) +
+                             " is above Logical Maximum " + std::to_string(f.logicalMax));
     if (global_.physicalMin == 0 && global_.physicalMax == 0) {
       f.physicalMin = f.logicalMin;
       f.physicalMax = f.logicalMax;

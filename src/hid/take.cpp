@@ -81,7 +81,7 @@ std::vector<size_t> reducePolyline(const std::vector<glm::dvec2>& points, double
 void TakeRecorder::add(const std::string& target, double time, double value) {
   if (!channelTargetFromString(target) || !std::isfinite(time) || !std::isfinite(value)) return;
   std::vector<glm::dvec2>& s = samples_[target];
-  assert(s.empty() || time >= s.back().x);
+  if (!s.empty() && time < s.back().x) return;  // the playhead looped back: keep the first pass
   if (!s.empty() && s.back().x == time)
     s.back().y = value;
   else

@@ -4,11 +4,13 @@
 // first byte picks a split: the rest up to it is the descriptor, what follows is fed to the
 // decoder as input reports (one per declared input report, filled from the tail), so both
 // halves see attacker bytes.
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <span>
 #include <vector>
 
+#include "mimic/hid/controls.h"
 #include "mimic/hid/report_descriptor.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -32,6 +34,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!mimic::hid::decodeInputReport(*d, report)) std::abort();  // a full report must decode
     // The tail itself, as a report of any length, decodes or fails cleanly.
     (void)mimic::hid::decodeInputReport(*d, tail);
+  }
+  // The same reports through the control layer, with and without the Shuttle quirks.
+  for (uint16_t product : {uint16_t(0x0020), uint16_t(0x1234)}) {
+    mimic::hid::ControlDecoder c = mimic::hid::ControlDecoder::create(*d, 0x0b33, product);
+    std::vector<mimic::hid::ControlEvent> events;
+    for (const mimic::hid::Report& r : d->reports) {
+      if (r.kind != mimic::hid::ReportKind::Input) continue;
+      std::vector<uint8_t> report(r.bytes(d->usesReportIds));
+      for (int pass = 0; pass < 3; ++pass) {
+        for (size_t i = 0; i < report.size(); ++i)
+          report[i] = tail.empty() ? uint8_t(pass) : uint8_t(tail[(i + pass) % tail.size()]);
+        if (d->usesReportIds) report[0] = r.id;
+        if (!c.feed(report, pass, &events)) std::abort();
+      }
+    }
+    for (const mimic::hid::ControlEvent& e : events)
+      if (e.control >= c.controls().size() || !std::isfinite(e.value)) std::abort();
+    mimic::hid::coalesce(events);
   }
   return 0;
 }

@@ -58,8 +58,9 @@ class SceneTake {
 
 class TakeRecorder {
  public:
-  // A target's value at a time; times per target must not decrease (a repeat replaces the
-  // sample at that time). Non-channel targets are ignored.
+  // A target's value at a time. A repeat of the last time replaces that sample; an earlier
+  // time (the playhead looped back) is dropped, so a take is one pass. Non-channel targets
+  // and non-finite values are ignored.
   void add(const std::string& target, double time, double value);
   bool empty() const { return samples_.empty(); }
   // The take so far, reduced; the recorder is left empty.
