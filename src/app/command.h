@@ -35,6 +35,8 @@ void addSceneCommand(CLI::App& app, CommandList& commands);
 void addTransferCommand(CLI::App& app, CommandList& commands);
 void addPoseCommand(CLI::App& app, CommandList& commands);
 void addActionsCommand(CLI::App& app, CommandList& commands);
+void addBakeCommand(CLI::App& app, CommandList& commands);
 void addHidCommand(CLI::App& app, CommandList& commands);
+void addRenderCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app
