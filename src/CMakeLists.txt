@@ -45,9 +45,26 @@ if(MIMIC_BUILD_RENDER)
   endif()
 endif()
 
+# mimic_viewer: the interactive viewer (GLFW window, Dear ImGui panels) over mimic_render.
+if(TARGET mimic_render)
+  find_package(glfw3 CONFIG)
+  pkg_check_modules(IMGUI IMPORTED_TARGET imgui)
+  if(glfw3_FOUND AND IMGUI_FOUND)
+    file(GLOB MIMIC_VIEWER_SOURCES CONFIGURE_DEPENDS viewer/*.cpp)
+    add_library(mimic_viewer STATIC ${MIMIC_VIEWER_SOURCES})
+    target_link_libraries(mimic_viewer PUBLIC mimic_render mimic_core
+                          PRIVATE mimic_warnings glfw PkgConfig::IMGUI OpenGL::OpenGL
+                                  OpenGL::EGL ${CMAKE_DL_LIBS})
+    target_compile_definitions(mimic_viewer PUBLIC MIMIC_HAVE_VIEWER=1)
+  endif()
+endif()
+
 file(GLOB MIMIC_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
 add_executable(mimic ${MIMIC_APP_SOURCES})
 target_link_libraries(mimic PRIVATE mimic_core mimic_warnings CLI11::CLI11)
 if(TARGET mimic_render)
   target_link_libraries(mimic PRIVATE mimic_render)
+endif()
+if(TARGET mimic_viewer)
+  target_link_libraries(mimic PRIVATE mimic_viewer)
 endif()

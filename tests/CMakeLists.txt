@@ -10,6 +10,9 @@ foreach(src ${MIMIC_TEST_SOURCES})
   if(TARGET mimic_render)
     target_link_libraries(${name} PRIVATE mimic_render)
   endif()
+  if(TARGET mimic_viewer)
+    target_link_libraries(${name} PRIVATE mimic_viewer)
+  endif()
   target_compile_definitions(${name} PRIVATE
     MIMIC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     MIMIC_BINARY="$<TARGET_FILE:mimic>"

@@ -35,5 +35,6 @@ void addSceneCommand(CLI::App& app, CommandList& commands);
 void addTransferCommand(CLI::App& app, CommandList& commands);
 void addPoseCommand(CLI::App& app, CommandList& commands);
 void addActionsCommand(CLI::App& app, CommandList& commands);
+void addViewCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app

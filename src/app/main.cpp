@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "mimic 0.1.0");
   CommandList commands;
   // MIMIC_COMMANDS (each subcommand registers itself here)
+  addViewCommand(app, commands);
   addSceneCommand(app, commands);
   addTransferCommand(app, commands);
   addPoseCommand(app, commands);

@@ -1,0 +1,167 @@
+#pragma once
+// Viewer: the interactive viewer's frame: the Dear ImGui panels (Actions, Face: age, wrinkles
+// and overlays, File, Timeline, the status line) over a viewport drawn by SceneRenderer, the
+// same shaders as the batch renderer. It knows no window system: a host (a GLFW window, or an
+// EGL surfaceless context with a framebuffer object for scripts and tests) makes a GL context
+// current, feeds ImGui's IO and the platform backend, and calls frame() once per displayed frame.
+//
+// It is a thin client: the document (viewer_document.h) holds every edit and its undo; the
+// face is a FaceRig advanced in real time under the pose's amplitudes, plus WrinkleBulge::apply
+// and area-weighted normals on every displayed frame. Real time: frame(elapsed) advances the
+// skin by the real time elapsed, capped at ViewerOptions::maxSimulatedFrame per frame (the rig
+// substeps for stability itself); when the cap bites, or the simulation takes longer to compute
+// than the time it simulates, the frame-time overlay says the skin is behind.
+//
+// Playback: while playing, the playhead advances by whole frames of the scene's fps in real time
+// (looping over the frame range when loop is on) and the pose follows the channels.
+//
+// Contract: create() and every later call need the same current OpenGL 3.3 core context (the
+// one the host made); create() makes the ImGui context and its OpenGL3 renderer, and the
+// destructor destroys them (the host shuts its platform backend down first). Errors from the
+// UI (a file that does not open or save, an edit refused) go to the status line and the app
+// keeps running; frame() returns an Error only when drawing fails.
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mimic/bulge/wrinkle_bulge.h"
+#include "mimic/geometry/mesh.h"
+#include "mimic/render/scene_renderer.h"
+#include "mimic/sim/face_rig.h"
+#include "mimic/util/expected.h"
+#include "mimic/viewer/orbit_camera.h"
+#include "mimic/viewer/viewer_document.h"
+
+namespace mimic {
+
+struct ViewerOptions {
+  int samples = 4;                 // viewport multisampling
+  double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
+  std::optional<std::filesystem::path> shaderDirectory;
+  Status validate() const;
+};
+
+struct ViewerOverlays {
+  bool wrinkles = true;  // isolines coloured by wrinkle, the selected one highlighted
+  bool points = true;    // characteristic points
+  bool wireframe = false;
+  bool timings = true;  // the frame-time overlay
+};
+
+// What the last frame cost (milliseconds of wall time) and how the skin kept up.
+struct ViewerFrameStats {
+  double elapsed = 0.0;    // real seconds since the previous frame
+  double simulated = 0.0;  // skin seconds simulated in this frame
+  int substeps = 0;
+  double simulationMs = 0.0, bulgeMs = 0.0, normalsMs = 0.0, drawMs = 0.0, uiMs = 0.0;
+  bool behind = false;         // this frame simulated less than the time that passed
+  double realTimeRatio = 1.0;  // smoothed simulated / elapsed (1 = real time)
+  bool unstable = false;       // the solver hit its substep limit
+};
+
+// The panels' layout in pixels for a window size: the viewport is what the panels leave.
+struct ViewerLayout {
+  float menuHeight = 0, leftWidth = 0, rightWidth = 0, timelineHeight = 0;
+  int viewportX = 0, viewportY = 0, viewportWidth = 0, viewportHeight = 0;  // y from the top
+  static ViewerLayout forWindow(int width, int height, float menuHeight);
+};
+
+class Viewer {
+ public:
+  static Expected<std::unique_ptr<Viewer>> create(ViewerDocument document,
+                                                  const ViewerOptions& options = {});
+  ~Viewer();
+  Viewer(const Viewer&) = delete;
+  Viewer& operator=(const Viewer&) = delete;
+
+  // One frame into `target` (the whole window): panels, input, simulation, drawing.
+  Status frame(double elapsedSeconds, const FrameTarget& target);
+
+  ViewerDocument& document() { return document_; }
+  const ViewerDocument& document() const { return document_; }
+  // Opens a scene in place of the current one; a bad file leaves everything as it was and
+  // puts its message on the status line (also returned).
+  Status openScene(const std::filesystem::path& path);
+  // Simulates the skin to rest under the current pose (what a script's `settle` does).
+  SettleSummary settle();
+
+  void setStatus(std::string message, bool error);
+  const std::string& status() const { return status_; }
+  bool statusIsError() const { return statusError_; }
+
+  ViewerOverlays& overlays() { return overlays_; }
+  OrbitCamera& camera() { return camera_; }
+  void frameAll();
+  // -1: none.
+  void selectWrinkle(int index);
+  int selectedWrinkle() const { return selectedWrinkle_; }
+
+  // The channel the curve editor shows, and a selection of its keys (an Error for a key it
+  // does not have).
+  void showChannel(const ChannelTarget& target);
+  Status selectKeys(const KeySelection& keys);
+
+  void setPlaying(bool playing);
+  bool playing() const { return playing_; }
+  void setLoop(bool loop) { loop_ = loop; }
+  bool loop() const { return loop_; }
+  void stepFrame(int delta);
+
+  // The mesh the last frame showed (skin + bulges, normals), mesh order of the sprung mesh.
+  const TriMesh& displayedMesh() const { return mesh_; }
+  const ViewerFrameStats& stats() const { return stats_; }
+  const ViewerLayout& layout() const { return layout_; }
+
+  // Quit asked (window close, File > Quit): with unsaved changes a prompt asks first.
+  void requestQuit();
+  bool shouldQuit() const { return quit_; }
+
+ private:
+  struct Ui;
+  explicit Viewer(ViewerDocument document);
+  Status rebuildFace();
+  void simulate(double elapsed);
+  void updateMesh();
+  Status drawViewport(const FrameTarget& target);
+  void handleViewportInput();
+  void pickWrinkle(float x, float y);
+  void advancePlayback(double elapsed);
+  void drawMenu();
+  void drawActionsPanel();
+  void drawFacePanel();
+  void drawTimelinePanel();
+  void drawCurveEditor(float width, float height);
+  void drawStatusLine();
+  void drawTimingsOverlay();
+  void drawPopups();
+  void handleShortcuts();
+  void report(const Status& st);
+
+  ViewerDocument document_;
+  ViewerOptions options_;
+  std::unique_ptr<SceneRenderer> renderer_;
+  std::optional<FaceRig> rig_;
+  std::optional<WrinkleBulge> bulge_;
+  TriMesh mesh_;
+  std::vector<double> lastBulgeDepth_;  // mm per wrinkle, from the last bulge pass
+  Aabb restBox_;
+  OrbitCamera camera_;
+  bool cameraPlaced_ = false;
+  ViewerOverlays overlays_;
+  ViewerFrameStats stats_;
+  ViewerLayout layout_;
+  uint64_t appliedPose_ = ~uint64_t(0);
+  int selectedWrinkle_ = -1;
+  bool playing_ = false, loop_ = true;
+  double playClock_ = 0.0;
+  std::string status_;
+  bool statusError_ = false;
+  bool quit_ = false;
+  std::unique_ptr<Ui> ui_;
+  void* imgui_ = nullptr;  // ImGuiContext
+};
+
+}  // namespace mimic

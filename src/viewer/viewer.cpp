@@ -1,0 +1,401 @@
+// The viewer's frame: simulation, viewport and input. The panels are in viewer_panels.cpp and
+// viewer_timeline.cpp.
+#include "mimic/viewer/viewer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <glm/geometric.hpp>
+
+#include "viewer_ui.h"
+
+namespace mimic {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+FaceRigOptions rigOptions(const Scene& scene) {
+  FaceRigOptions o;
+  o.springs = springModelOptions(scene.skin);
+  o.solver = springSolverOptions(scene.skin);
+  return o;
+}
+
+}  // namespace
+
+Status ViewerOptions::validate() const {
+  if (samples < 1 || samples > 16) return Error{"viewer samples must be in [1, 16]"};
+  if (!(maxSimulatedFrame > 0.0 && maxSimulatedFrame <= 1.0))
+    return Error{"viewer maxSimulatedFrame must be in (0, 1] seconds"};
+  return {};
+}
+
+ViewerLayout ViewerLayout::forWindow(int width, int height, float menuHeight) {
+  ViewerLayout l;
+  l.menuHeight = menuHeight;
+  l.leftWidth = std::clamp(0.24f * float(width), 200.0f, 340.0f);
+  l.rightWidth = std::clamp(0.22f * float(width), 190.0f, 320.0f);
+  l.timelineHeight = std::clamp(0.3f * float(height), 150.0f, 300.0f) + kStatusHeight;
+  l.viewportX = int(l.leftWidth);
+  l.viewportY = int(menuHeight);
+  l.viewportWidth = std::max(1, width - int(l.leftWidth) - int(l.rightWidth));
+  l.viewportHeight = std::max(1, height - int(menuHeight) - int(l.timelineHeight));
+  return l;
+}
+
+Viewer::Viewer(ViewerDocument document) : document_(std::move(document)) {}
+
+Expected<std::unique_ptr<Viewer>> Viewer::create(ViewerDocument document,
+                                                 const ViewerOptions& options) {
+  if (Status st = options.validate(); !st) return st.error();
+  std::unique_ptr<Viewer> v(new Viewer(std::move(document)));
+  v->options_ = options;
+  v->ui_ = std::make_unique<Ui>();
+  SceneRendererOptions ro;
+  ro.samples = options.samples;
+  ro.shaderDirectory = options.shaderDirectory;
+  Expected<std::unique_ptr<SceneRenderer>> renderer = SceneRenderer::create(ro);
+  if (!renderer) return renderer.error();
+  v->renderer_ = std::move(*renderer);
+  if (Status st = v->rebuildFace(); !st) return st.error();
+
+  IMGUI_CHECKVERSION();
+  ImGuiContext* context = ImGui::CreateContext();
+  v->imgui_ = context;
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // the layout is fixed; nothing to remember between runs
+  ImGui::StyleColorsDark();
+  ImGui::GetStyle().WindowRounding = 0.0f;
+  if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
+    ImGui::DestroyContext(context);
+    v->imgui_ = nullptr;
+    return Error{"Dear ImGui's OpenGL 3 renderer could not start (no OpenGL 3.3 functions?)"};
+  }
+  glGenQueries(2, v->ui_->drawQueries);
+  return v;
+}
+
+Viewer::~Viewer() {
+  if (imgui_) {
+    ImGui::SetCurrentContext(static_cast<ImGuiContext*>(imgui_));
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext(static_cast<ImGuiContext*>(imgui_));
+  }
+  if (ui_ && ui_->drawQueries[0]) glDeleteQueries(2, ui_->drawQueries);
+}
+
+Status Viewer::rebuildFace() {
+  Expected<FaceRig> rig = FaceRig::create(document_.mask(), rigOptions(document_.scene()));
+  if (!rig) return rig.error();
+  Expected<WrinkleBulge> bulge = WrinkleBulge::create(rig->restMesh(), document_.mask());
+  if (!bulge) return bulge.error();
+  rig_.emplace(std::move(*rig));
+  bulge_.emplace(std::move(*bulge));
+  mesh_ = rig_->restMesh().mesh;
+  restBox_ = boundingBox(mesh_.positions);
+  appliedPose_ = ~uint64_t(0);
+  cameraPlaced_ = false;
+  selectedWrinkle_ = -1;
+  updateMesh();
+  return {};
+}
+
+Status Viewer::openScene(const std::filesystem::path& path) {
+  Expected<ViewerDocument> doc = ViewerDocument::open(path);
+  if (!doc) {
+    setStatus(doc.error().message, true);
+    return doc.error();
+  }
+  ViewerDocument previous = std::move(document_);
+  document_ = std::move(*doc);
+  if (Status st = rebuildFace(); !st) {
+    document_ = std::move(previous);
+    setStatus(path.string() + ": " + st.error().message, true);
+    return st;
+  }
+  playing_ = false;
+  ui_->selectedChannel.reset();
+  ui_->selectedKeys.clear();
+  setStatus("opened " + path.string(), false);
+  return {};
+}
+
+void Viewer::setStatus(std::string message, bool error) {
+  status_ = std::move(message);
+  statusError_ = error;
+}
+
+void Viewer::report(const Status& st) {
+  if (!st) setStatus(st.error().message, true);
+}
+
+void Viewer::frameAll() {
+  const float aspect = float(layout_.viewportWidth) / float(std::max(layout_.viewportHeight, 1));
+  camera_.frameAll(boundingBox(mesh_.positions), aspect > 0 ? aspect : 1.0f);
+}
+
+void Viewer::selectWrinkle(int index) {
+  selectedWrinkle_ = index >= 0 && size_t(index) < document_.mask().wrinkles.size() ? index : -1;
+}
+
+void Viewer::showChannel(const ChannelTarget& target) {
+  ui_->selectedChannel = target;
+  ui_->selectedKeys.clear();
+}
+
+Status Viewer::selectKeys(const KeySelection& keys) {
+  const Channel* c =
+      ui_->selectedChannel ? document_.scene().findChannel(*ui_->selectedChannel) : nullptr;
+  if (!c) return Error{"no channel is shown in the curve editor"};
+  for (size_t k : keys)
+    if (k >= c->curve.keys.size())
+      return Error{toString(c->target) + " has no key " + std::to_string(k) + " (it has " +
+                   std::to_string(c->curve.keys.size()) + ")"};
+  ui_->selectedKeys = keys;
+  return {};
+}
+
+void Viewer::setPlaying(bool playing) {
+  playing_ = playing;
+  playClock_ = 0.0;
+}
+
+void Viewer::stepFrame(int delta) {
+  const Scene& s = document_.scene();
+  int f = document_.frame() + delta;
+  if (loop_ && f > s.frameEnd) f = s.frameStart;
+  if (loop_ && f < s.frameStart) f = s.frameEnd;
+  document_.setFrame(std::clamp(f, s.frameStart, s.frameEnd));
+}
+
+void Viewer::requestQuit() {
+  if (document_.isDirty())
+    ui_->confirmQuit = true;
+  else
+    quit_ = true;
+}
+
+SettleSummary Viewer::settle() {
+  if (Status st = rig_->setAmplitudes(document_.pose().amplitudes); !st) report(st);
+  appliedPose_ = document_.poseRevision();
+  const SettleSummary s = rig_->settle();
+  updateMesh();
+  return s;
+}
+
+void Viewer::advancePlayback(double elapsed) {
+  if (!playing_) return;
+  const Scene& s = document_.scene();
+  playClock_ += elapsed;
+  const double frameTime = 1.0 / s.fps;
+  while (playClock_ >= frameTime) {
+    playClock_ -= frameTime;
+    if (document_.frame() >= s.frameEnd && !loop_) {
+      playing_ = false;
+      return;
+    }
+    stepFrame(1);
+  }
+}
+
+void Viewer::simulate(double elapsed) {
+  if (appliedPose_ != document_.poseRevision()) {
+    report(rig_->setAmplitudes(document_.pose().amplitudes));
+    appliedPose_ = document_.poseRevision();
+  }
+  // A frame with the clock stopped (a script's screenshot, a redraw) simulates nothing and
+  // keeps the last frame's figures.
+  if (elapsed <= 0.0) return;
+  stats_.elapsed = elapsed;
+  const double dt = std::min(elapsed, options_.maxSimulatedFrame);
+  const Clock::time_point start = Clock::now();
+  const StepSummary step = rig_->advance(float(dt));
+  stats_.substeps = step.substeps;
+  stats_.unstable = step.clamped;
+  stats_.simulated = dt;
+  stats_.simulationMs = millisecondsSince(start);
+  // Behind: the frame skipped time, or computing it took longer than the time it covers (the
+  // next frame will then come late and be capped).
+  stats_.behind = elapsed > options_.maxSimulatedFrame || stats_.simulationMs > 1000.0 * dt;
+  stats_.realTimeRatio = 0.9 * stats_.realTimeRatio + 0.1 * (dt / elapsed);
+}
+
+void Viewer::updateMesh() {
+  std::vector<glm::vec3> positions = rig_->positions();
+  const Clock::time_point start = Clock::now();
+  BulgeParams params;
+  params.age = document_.pose().age;
+  params.skin = skinAgeParameters(document_.scene().skin);
+  params.emphasis = document_.pose().emphasis;
+  const BulgeSummary b = bulge_->apply(positions, params);
+  if (!b.ok) setStatus("wrinkle bulges: " + b.message, true);
+  lastBulgeDepth_ = b.wrinkleDepth;
+  stats_.bulgeMs = millisecondsSince(start);
+  const Clock::time_point normals = Clock::now();
+  mesh_.normals = computeVertexNormals(positions, mesh_.triangles);
+  mesh_.positions = std::move(positions);
+  stats_.normalsMs = millisecondsSince(normals);
+}
+
+Status Viewer::drawViewport(const FrameTarget& target) {
+  const float aspect = float(layout_.viewportWidth) / float(layout_.viewportHeight);
+  if (!cameraPlaced_) {
+    camera_ = OrbitCamera::fromScene(document_.scene().camera, restBox_, aspect);
+    cameraPlaced_ = true;
+  }
+  RenderScene scene;
+  scene.mesh = &mesh_;
+  const float radius =
+      0.5f * glm::length(restBox_.size()) + glm::length(camera_.target - restBox_.center());
+  scene.camera = camera_.toCamera(radius);
+  const SceneLights& lights = document_.scene().lights;
+  scene.lights.key.direction = glm::vec3(lights.key.direction);
+  scene.lights.key.intensity = float(lights.key.intensity);
+  scene.lights.fill.direction = glm::vec3(lights.fill.direction);
+  scene.lights.fill.intensity = float(lights.fill.intensity);
+  scene.wireframe = overlays_.wireframe;
+  const MaskMesh& rest = rig_->restMesh();
+  if (overlays_.wrinkles)
+    for (size_t w = 0; w < rest.wrinkles.size(); ++w) {
+      Polyline line;
+      for (uint32_t v : rest.wrinkles[w].vertices) line.points.push_back(mesh_.positions[v]);
+      const bool selected = int(w) == selectedWrinkle_;
+      line.color = selected ? glm::vec3(1.0f) : paletteColor(w);
+      line.widthPixels = selected ? 5.0f : 2.5f;
+      scene.lines.push_back(std::move(line));
+    }
+  if (overlays_.points)
+    for (const PointVertex& p : rest.points)
+      scene.markers.push_back({mesh_.positions[p.vertex], {1.0f, 0.85f, 0.1f}, 4.0f, false});
+  FrameTarget viewport = target;
+  viewport.x = target.x + layout_.viewportX;
+  viewport.y = target.y + target.height - layout_.viewportY - layout_.viewportHeight;
+  viewport.width = layout_.viewportWidth;
+  viewport.height = layout_.viewportHeight;
+
+  // GPU time of the viewport, read one frame late so the pipeline never stalls.
+  Ui& ui = *ui_;
+  const GLuint query = ui.drawQueries[ui.queryFrame % 2];
+  const GLuint previous = ui.drawQueries[(ui.queryFrame + 1) % 2];
+  if (ui.queryFrame > 0) {
+    GLint available = 0;
+    glGetQueryObjectiv(previous, GL_QUERY_RESULT_AVAILABLE, &available);
+    if (available) {
+      GLuint64 ns = 0;
+      glGetQueryObjectui64v(previous, GL_QUERY_RESULT, &ns);
+      stats_.drawMs = double(ns) * 1e-6;
+    }
+  }
+  glBeginQuery(GL_TIME_ELAPSED, query);
+  Status st = renderer_->drawColor(scene, viewport);
+  glEndQuery(GL_TIME_ELAPSED);
+  ++ui.queryFrame;
+  return st;
+}
+
+void Viewer::pickWrinkle(float x, float y) {
+  const MaskMesh& rest = rig_->restMesh();
+  const float radius =
+      0.5f * glm::length(restBox_.size()) + glm::length(camera_.target - restBox_.center());
+  const Camera cam = camera_.toCamera(radius);
+  const float px = x - float(layout_.viewportX), py = y - float(layout_.viewportY);
+  float best = kPickRadiusPixels * kPickRadiusPixels;
+  int found = -1;
+  for (size_t w = 0; w < rest.wrinkles.size(); ++w)
+    for (uint32_t v : rest.wrinkles[w].vertices) {
+      const std::optional<glm::vec3> p =
+          projectToPixel(cam, layout_.viewportWidth, layout_.viewportHeight, mesh_.positions[v]);
+      if (!p) continue;
+      const float d2 = (p->x - px) * (p->x - px) + (p->y - py) * (p->y - py);
+      if (d2 < best) {
+        best = d2;
+        found = int(w);
+      }
+    }
+  selectWrinkle(found);
+}
+
+void Viewer::handleViewportInput() {
+  ImGuiIO& io = ImGui::GetIO();
+  Ui& ui = *ui_;
+  const ImVec2 m = io.MousePos;
+  const bool inside =
+      m.x >= float(layout_.viewportX) && m.x < float(layout_.viewportX + layout_.viewportWidth) &&
+      m.y >= float(layout_.viewportY) && m.y < float(layout_.viewportY + layout_.viewportHeight);
+  if (!io.WantCaptureMouse && inside) {
+    for (int b = 0; b < 3; ++b)
+      if (ImGui::IsMouseClicked(b)) {
+        ui.dragButton = b;
+        ui.dragMoved = false;
+      }
+    if (io.MouseWheel != 0.0f) camera_.zoom(io.MouseWheel);
+  }
+  if (ui.dragButton >= 0) {
+    const int b = ui.dragButton;
+    const ImVec2 d = io.MouseDelta;
+    if (ImGui::IsMouseDragging(b, 3.0f)) ui.dragMoved = true;
+    if (ui.dragMoved && (d.x != 0.0f || d.y != 0.0f)) {
+      const bool pan = b == ImGuiMouseButton_Middle || (b == ImGuiMouseButton_Left && io.KeyShift);
+      if (pan)
+        camera_.pan(d.x, d.y, float(layout_.viewportHeight));
+      else if (b == ImGuiMouseButton_Left)
+        camera_.orbit(d.x, d.y);
+      else if (b == ImGuiMouseButton_Right)
+        camera_.zoom(-d.y * 0.05f);
+    }
+    if (ImGui::IsMouseReleased(b)) {
+      if (!ui.dragMoved && b == ImGuiMouseButton_Left) pickWrinkle(m.x, m.y);
+      ui.dragButton = -1;
+    }
+  }
+  if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed('F', false)) frameAll();
+}
+
+Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
+  ImGui::SetCurrentContext(static_cast<ImGuiContext*>(imgui_));
+  const Clock::time_point uiStart = Clock::now();
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui::NewFrame();
+  layout_ = ViewerLayout::forWindow(target.width, target.height, ImGui::GetFrameHeight());
+  drawMenu();
+  drawActionsPanel();
+  drawFacePanel();
+  drawTimelinePanel();
+  drawStatusLine();
+  drawPopups();
+  handleShortcuts();
+  handleViewportInput();
+  const double uiMs = millisecondsSince(uiStart);
+
+  advancePlayback(elapsedSeconds);
+  simulate(elapsedSeconds);
+  updateMesh();
+  if (overlays_.timings) drawTimingsOverlay();
+
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
+  glDisable(GL_SCISSOR_TEST);
+  glViewport(target.x, target.y, target.width, target.height);
+  glClearColor(0.1f, 0.1f, 0.11f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  Status st = drawViewport(target);
+  const Clock::time_point renderStart = Clock::now();
+  ImGui::Render();
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
+  glViewport(target.x, target.y, target.width, target.height);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  stats_.uiMs = uiMs + millisecondsSince(renderStart);
+  return st;
+}
+
+}  // namespace mimic
