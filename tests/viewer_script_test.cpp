@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include "cli_helpers.h"
+#include "mimic/anim/frame_evaluator.h"
 #include "mimic/mask/mask_io.h"
 #include "mimic/viewer/viewer_host.h"
 
@@ -200,6 +201,35 @@ TEST_F(ViewerScript, KeysSaveAndReloadIdentically) {
   ASSERT_TRUE(run("undo\nundo\nundo\nundo\nundo\nundo").ok);
   EXPECT_TRUE(viewer().document().scene().channels.empty());
   EXPECT_TRUE(viewer().document().isDirty()) << "the file has the keys, the document not";
+}
+
+TEST_F(ViewerScript, PlaybackShowsTheScenesFramesExactly) {
+  ScriptSummary s =
+      run("frame 1\nslider jaw_open 0.8\nkey\nframe 10\nslider jaw_open 0\nkey\nframe 1\nplay 4");
+  ASSERT_TRUE(s.ok) << s.message;
+  ViewerDocument& doc = viewer().document();
+  EXPECT_EQ(doc.frame(), 5);
+  EXPECT_TRUE(viewer().showingTimeline());
+  // The same bytes as the frame evaluator (what `mimic render` draws) gives for frame 5.
+  Expected<FrameEvaluator> evaluator = FrameEvaluator::create(doc.scene(), doc.mask());
+  ASSERT_TRUE(evaluator.ok()) << evaluator.error().message;
+  Expected<FrameResult> frame5 = evaluator->evaluate(5);
+  ASSERT_TRUE(frame5.ok());
+  EXPECT_EQ(viewer().displayedMesh().positions, frame5->positions);
+  const double posed = maxDistance(evaluator->restMesh().mesh.positions, frame5->positions);
+  EXPECT_GT(posed, 2.0) << "the jaw is open at frame 5";
+  // A slider goes live from where the face is: one 1/60 s frame later it has moved a little
+  // (the jaw was closing), not jumped back to rest.
+  s = run("slider procerus 0.2\nframes 1");
+  ASSERT_TRUE(s.ok) << s.message;
+  EXPECT_FALSE(viewer().showingTimeline());
+  const double jump = maxDistance(frame5->positions, positions());
+  EXPECT_GT(jump, 0.0);
+  EXPECT_LT(jump, 0.25 * posed);
+  while (doc.undo()) {
+  }
+  doc.setFrame(doc.scene().frameStart);
+  ASSERT_TRUE(run("settle").ok);
 }
 
 TEST_F(ViewerScript, ABadSceneFromTheUiGoesToTheStatusLine) {

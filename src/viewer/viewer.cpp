@@ -105,6 +105,11 @@ Status Viewer::rebuildFace() {
   mesh_ = rig_->restMesh().mesh;
   restBox_ = boundingBox(mesh_.positions);
   appliedPose_ = ~uint64_t(0);
+  evaluator_.reset();
+  evaluated_ = false;
+  timelineMode_ = true;
+  lastFrame_ = document_.frame();
+  lastSlider_ = document_.sliderRevision();
   cameraPlaced_ = false;
   selectedWrinkle_ = -1;
   updateMesh();
@@ -189,6 +194,7 @@ void Viewer::requestQuit() {
 SettleSummary Viewer::settle() {
   if (Status st = rig_->setAmplitudes(document_.pose().amplitudes); !st) report(st);
   appliedPose_ = document_.poseRevision();
+  if (timelineMode_) goLive();
   const SettleSummary s = rig_->settle();
   updateMesh();
   return s;
@@ -229,6 +235,36 @@ void Viewer::simulate(double elapsed) {
   // next frame will then come late and be capped).
   stats_.behind = elapsed > options_.maxSimulatedFrame || stats_.simulationMs > 1000.0 * dt;
   stats_.realTimeRatio = 0.9 * stats_.realTimeRatio + 0.1 * (dt / elapsed);
+}
+
+void Viewer::goLive() {
+  // The live skin continues from the frame on screen.
+  if (evaluator_ && evaluated_ && evaluator_->simulatedFrame() == evaluatedFrame_)
+    report(rig_->restoreState(evaluator_->rig().saveState()));
+  timelineMode_ = false;
+}
+
+Status Viewer::showTimelineFrame() {
+  const int frame = document_.frame();
+  if (!evaluator_ || evaluatorScene_ != document_.sceneRevision()) {
+    Expected<FrameEvaluator> e = FrameEvaluator::create(document_.scene(), document_.mask());
+    if (!e) return e.error();
+    evaluator_.emplace(std::move(*e));
+    evaluatorScene_ = document_.sceneRevision();
+    evaluated_ = false;
+  }
+  if (evaluated_ && evaluatedFrame_ == frame) return {};
+  if (Status st = evaluator_->evaluate(frame, &result_); !st) return st;
+  evaluator_->meshOf(result_, &mesh_);
+  evaluated_ = true;
+  evaluatedFrame_ = frame;
+  lastBulgeDepth_ = result_.bulge.wrinkleDepth;
+  stats_.simulationMs = 1000.0 * result_.timings.simulation;
+  stats_.bulgeMs = 1000.0 * result_.timings.bulge;
+  stats_.normalsMs = 1000.0 * result_.timings.normals;
+  stats_.substeps = 0;
+  stats_.unstable = result_.unstable;
+  return {};
 }
 
 void Viewer::updateMesh() {
@@ -379,8 +415,32 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   const double uiMs = millisecondsSince(uiStart);
 
   advancePlayback(elapsedSeconds);
-  simulate(elapsedSeconds);
-  updateMesh();
+  if (document_.frame() != lastFrame_) {
+    lastFrame_ = document_.frame();
+    timelineMode_ = true;
+  }
+  if (document_.sliderRevision() != lastSlider_) {
+    lastSlider_ = document_.sliderRevision();
+    if (timelineMode_) goLive();
+  }
+  if (timelineMode_) {
+    if (Status st = showTimelineFrame(); !st) {
+      setStatus(st.error().message, true);
+      goLive();
+    }
+    // Playback keeps real time when a frame is computed within its duration.
+    if (elapsedSeconds > 0.0) {
+      stats_.elapsed = elapsedSeconds;
+      const double frameTime = 1.0 / document_.scene().fps;
+      stats_.behind = playing_ && elapsedSeconds > 1.5 * frameTime;
+      stats_.realTimeRatio = 0.9 * stats_.realTimeRatio +
+                             0.1 * (playing_ ? std::min(1.0, frameTime / elapsedSeconds) : 1.0);
+    }
+  }
+  if (!timelineMode_) {
+    simulate(elapsedSeconds);
+    updateMesh();
+  }
   if (overlays_.timings) drawTimingsOverlay();
 
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);

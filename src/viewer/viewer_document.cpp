@@ -49,6 +49,7 @@ class PoseEdit : public ViewerEdit {
   static void set(ViewerDocument& doc, const Pose& pose, double sceneAge) {
     doc.pose_ = pose;
     doc.poseChanged();
+    ++doc.sliderRevision_;
     if (doc.scene_.skin.age != sceneAge) {
       doc.scene_.skin.age = sceneAge;
       doc.sceneChanged();

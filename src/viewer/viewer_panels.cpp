@@ -215,16 +215,20 @@ void Viewer::drawTimingsOverlay() {
                    ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
   const ViewerFrameStats& s = stats_;
+  if (timelineMode_)
+    ImGui::Text("frame %d of the scene (%d warm-up)", document_.frame(), result_.warmupFrames);
+  else
+    ImGui::TextUnformatted("live pose");
   ImGui::Text("simulation %6.1f ms (%d substeps)", s.simulationMs, s.substeps);
   ImGui::Text("bulge      %6.1f ms", s.bulgeMs);
   ImGui::Text("normals    %6.1f ms", s.normalsMs);
   ImGui::Text("draw (GPU) %6.1f ms", s.drawMs);
   ImGui::Text("ui         %6.1f ms", s.uiMs);
   if (s.behind || s.realTimeRatio < 0.98)
-    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "skin behind: %.0f%% of real time",
-                       100.0 * s.realTimeRatio);
+    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "%s behind: %.0f%% of real time",
+                       timelineMode_ ? "playback" : "skin", 100.0 * s.realTimeRatio);
   else
-    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "skin in real time");
+    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "real time");
   if (s.unstable) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.4f, 1.0f), "substep limit hit");
   ImGui::End();
 }

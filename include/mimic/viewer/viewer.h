@@ -12,8 +12,13 @@
 // substeps for stability itself); when the cap bites, or the simulation takes longer to compute
 // than the time it simulates, the frame-time overlay says the skin is behind.
 //
-// Playback: while playing, the playhead advances by whole frames of the scene's fps in real time
-// (looping over the frame range when loop is on) and the pose follows the channels.
+// Two sources of the face. Live: the FaceRig above, under the sliders' pose. Timeline: when the
+// playhead moves (scrub, frame step, playback) the face is the scene's frame as FrameEvaluator
+// computes it, the same bytes `mimic render` gets for that frame. A slider edit goes back to
+// live, the live skin taking over the evaluator's state, so the face moves on from where it is.
+// While playing, the playhead advances by whole frames of the scene's fps in real time (looping
+// over the frame range when loop is on); a frame that takes longer to compute is skipped, its
+// skin still simulated (the evaluator warms up over it).
 //
 // Contract: create() and every later call need the same current OpenGL 3.3 core context (the
 // one the host made); create() makes the ImGui context and its OpenGL3 renderer, and the
@@ -27,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "mimic/anim/frame_evaluator.h"
 #include "mimic/bulge/wrinkle_bulge.h"
 #include "mimic/geometry/mesh.h"
 #include "mimic/render/scene_renderer.h"
@@ -110,6 +116,9 @@ class Viewer {
   bool loop() const { return loop_; }
   void stepFrame(int delta);
 
+  // True while the face shows the scene's frame (FrameEvaluator), false for the live pose.
+  bool showingTimeline() const { return timelineMode_; }
+
   // The mesh the last frame showed (skin + bulges, normals), mesh order of the sprung mesh.
   const TriMesh& displayedMesh() const { return mesh_; }
   const ViewerFrameStats& stats() const { return stats_; }
@@ -124,6 +133,8 @@ class Viewer {
   explicit Viewer(ViewerDocument document);
   Status rebuildFace();
   void simulate(double elapsed);
+  void goLive();
+  Status showTimelineFrame();
   void updateMesh();
   Status drawViewport(const FrameTarget& target);
   void handleViewportInput();
@@ -160,6 +171,14 @@ class Viewer {
   std::string status_;
   bool statusError_ = false;
   bool quit_ = false;
+  std::optional<FrameEvaluator> evaluator_;
+  uint64_t evaluatorScene_ = 0;
+  int evaluatedFrame_ = 0;
+  bool evaluated_ = false;
+  FrameResult result_;
+  bool timelineMode_ = true;
+  int lastFrame_ = 0;
+  uint64_t lastSlider_ = 0;
   std::unique_ptr<Ui> ui_;
   void* imgui_ = nullptr;  // ImGuiContext
 };

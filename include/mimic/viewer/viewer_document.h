@@ -75,6 +75,9 @@ class ViewerDocument {
   // Changes each time the pose changes (edits, undo, the playhead), so the viewer knows when
   // to hand new amplitudes to its rig.
   uint64_t poseRevision() const { return poseRevision_; }
+  // Changes when a slider edit (or its undo/redo) changes the pose, not when the playhead does:
+  // the viewer then leaves the scene's frames for the live pose.
+  uint64_t sliderRevision() const { return sliderRevision_; }
   // Changes each time the scene changes (so a frame evaluator of it must be rebuilt).
   uint64_t sceneRevision() const { return sceneRevision_; }
 
@@ -143,6 +146,7 @@ class ViewerDocument {
   int frame_ = 1;
   uint64_t poseRevision_ = 0;
   uint64_t sceneRevision_ = 0;
+  uint64_t sliderRevision_ = 0;
   std::vector<std::unique_ptr<ViewerEdit>> undo_;
   std::vector<std::unique_ptr<ViewerEdit>> redo_;
 };
