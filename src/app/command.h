@@ -37,5 +37,6 @@ void addPoseCommand(CLI::App& app, CommandList& commands);
 void addActionsCommand(CLI::App& app, CommandList& commands);
 void addViewCommand(CLI::App& app, CommandList& commands);
 void addHidCommand(CLI::App& app, CommandList& commands);
+void addRenderCommand(CLI::App& app, CommandList& commands);
 
 }  // namespace mimic::app

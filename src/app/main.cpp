@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   // MIMIC_COMMANDS (each subcommand registers itself here)
   addViewCommand(app, commands);
   addHidCommand(app, commands);
+  addRenderCommand(app, commands);
   addSceneCommand(app, commands);
   addTransferCommand(app, commands);
   addPoseCommand(app, commands);
