@@ -36,6 +36,7 @@ void addTransferCommand(CLI::App& app, CommandList& commands);
 void addPoseCommand(CLI::App& app, CommandList& commands);
 void addActionsCommand(CLI::App& app, CommandList& commands);
 void addViewCommand(CLI::App& app, CommandList& commands);
+void addBakeCommand(CLI::App& app, CommandList& commands);
 void addHidCommand(CLI::App& app, CommandList& commands);
 void addRenderCommand(CLI::App& app, CommandList& commands);
 
