@@ -9,7 +9,7 @@ packages=(
   libusb-1.0-0-dev libhidapi-dev libtinygltf-dev libopenexr-dev libimgui-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libstb-dev libcli11-dev
   libegl-dev libopengl-dev libgl-dev libgles-dev libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0
-  xvfb xauth openexr imagemagick
+  xvfb xauth openexr imagemagick fonts-dejavu-core
 )
 # The machine image may ship its own Node.js; Debian's npm conflicts with it.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
