@@ -60,15 +60,6 @@ fs::path write(const fs::path& dir, const std::string& name, const std::string& 
   return dir / name;
 }
 
-// As in cmd_scene.cpp: the mask's actions section is landing (issue 4) alongside this test.
-template <class Mask>
-std::vector<std::string> actionIds(const Mask& mask) {
-  std::vector<std::string> ids;
-  if constexpr (requires { mask.actions; })
-    for (const auto& a : mask.actions) ids.push_back(a.id);
-  return ids;
-}
-
 std::string wrinkleId() {
   return referenceMask().wrinkles.at(0).id;
 }
@@ -79,9 +70,8 @@ TEST(AnimSceneCli, GoodSceneSummary) {
                          R"(", "keys": [{"t": 0, "v": 1, "interpolation": "linear"},
                                         {"t": 1, "v": 2}]},
       {"target": "age", "keys": [{"t": 0, "v": 30, "interpolation": "linear"}, {"t": 2, "v": 70}]})";
-  if (!actionIds(referenceMask()).empty())
-    channels += R"(, {"target": "action:)" + actionIds(referenceMask())[0] +
-                R"(", "keys": [{"t": 0, "v": 0}]})";
+  channels += R"(, {"target": "action:)" + referenceMask().actionIds().at(0) +
+              R"(", "keys": [{"t": 0, "v": 0}]})";
   const fs::path file = write(dir, "good.mimic",
                               R"({"format": "mimic-scene", "version": 1,
     "fps": 10, "frames": [0, 20], "channels": [)" +

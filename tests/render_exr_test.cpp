@@ -32,6 +32,7 @@
 #include "mimic/render/exr_io.h"
 #include "mimic/render/offscreen_renderer.h"
 #include "mimic/util/atomic_file.h"
+#include "test_meshes.h"
 
 namespace mimic {
 namespace {
@@ -42,26 +43,7 @@ using ::testing::HasSubstr;
 constexpr int kWidth = 160, kHeight = 120;
 constexpr float kRadius = 50.0f, kEyeDistance = 300.0f;
 
-TriMesh makeSphere(float radius, int rings, int segments) {
-  TriMesh m;
-  for (int i = 0; i <= rings; ++i) {
-    const float theta = float(M_PI) * float(i) / float(rings);
-    for (int j = 0; j <= segments; ++j) {
-      const float phi = 2.0f * float(M_PI) * float(j) / float(segments);
-      const glm::vec3 n(std::sin(theta) * std::sin(phi), std::cos(theta),
-                        std::sin(theta) * std::cos(phi));
-      m.positions.push_back(radius * n);
-      m.normals.push_back(n);
-    }
-  }
-  for (int i = 0; i < rings; ++i)
-    for (int j = 0; j < segments; ++j) {
-      const uint32_t a = uint32_t(i * (segments + 1) + j), b = a + uint32_t(segments) + 1;
-      if (i != 0) m.triangles.push_back({a, b, a + 1});
-      if (i != rings - 1) m.triangles.push_back({a + 1, b, b + 1});
-    }
-  return m;
-}
+using testing_meshes::makeSphere;
 
 Camera camera() {
   Camera c;

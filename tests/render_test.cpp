@@ -30,6 +30,7 @@
 #include "mimic/render/render_scene.h"
 #include "mimic/render/shader_library.h"
 #include "mimic/util/atomic_file.h"
+#include "test_meshes.h"
 
 namespace mimic {
 namespace {
@@ -43,27 +44,7 @@ constexpr float kEyeDistance = 300.0f;
 constexpr float kFovY = 30.0f;
 const fs::path kShaderDir = fs::path(MIMIC_SOURCE_DIR) / "shaders";
 
-// A UV sphere about the origin with analytic normals, poles on Y.
-TriMesh makeSphere(float radius, int rings, int segments) {
-  TriMesh m;
-  for (int i = 0; i <= rings; ++i) {
-    const float theta = float(M_PI) * float(i) / float(rings);
-    for (int j = 0; j <= segments; ++j) {
-      const float phi = 2.0f * float(M_PI) * float(j) / float(segments);
-      const glm::vec3 n(std::sin(theta) * std::sin(phi), std::cos(theta),
-                        std::sin(theta) * std::cos(phi));
-      m.positions.push_back(radius * n);
-      m.normals.push_back(n);
-    }
-  }
-  for (int i = 0; i < rings; ++i)
-    for (int j = 0; j < segments; ++j) {
-      const uint32_t a = uint32_t(i * (segments + 1) + j), b = a + uint32_t(segments) + 1;
-      if (i != 0) m.triangles.push_back({a, b, a + 1});
-      if (i != rings - 1) m.triangles.push_back({a + 1, b, b + 1});
-    }
-  return m;
-}
+using testing_meshes::makeSphere;
 
 // A square in the XY plane facing +Z, without normals (the renderer computes them).
 TriMesh makePlane(float size, int n) {

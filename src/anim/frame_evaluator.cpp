@@ -15,18 +15,6 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-std::vector<std::string> actionIds(const WrinkleMask& mask) {
-  std::vector<std::string> ids;
-  for (const FacialAction& a : mask.actions) ids.push_back(a.id);
-  return ids;
-}
-
-std::vector<std::string> wrinkleIds(const WrinkleMask& mask) {
-  std::vector<std::string> ids;
-  for (const Wrinkle& w : mask.wrinkles) ids.push_back(w.id);
-  return ids;
-}
-
 }  // namespace
 
 Status FrameEvaluatorOptions::validate() const {
@@ -50,7 +38,7 @@ Expected<FrameEvaluator> FrameEvaluator::create(const Scene& scene, const Wrinkl
                                                 const FrameEvaluatorOptions& options) {
   if (Status st = options.validate(); !st) return st.error();
   if (Status st = validateScene(scene); !st) return st.error();
-  if (Status st = validateSceneTargets(scene, actionIds(mask), wrinkleIds(mask)); !st)
+  if (Status st = validateSceneTargets(scene, mask.actionIds(), mask.wrinkleIds()); !st)
     return st.error();
   FaceRigOptions rigOptions;
   rigOptions.tessellation = options.tessellation;

@@ -33,13 +33,6 @@ int failAll(const std::string& message, int code) {
   return code;
 }
 
-// The mask's facial action ids (channel targets "action:<id>" must name one).
-std::vector<std::string> actionIds(const WrinkleMask& mask) {
-  std::vector<std::string> ids;
-  for (const FacialAction& a : mask.actions) ids.push_back(a.id);
-  return ids;
-}
-
 struct Range {
   double min = std::numeric_limits<double>::infinity();
   double max = -std::numeric_limits<double>::infinity();
@@ -62,7 +55,7 @@ Json summary(const std::string& file, const Scene& s, const WrinkleMask& mask) {
   Json face = {{"mask", s.face.mask.empty() ? "built-in" : s.face.mask.string()},
                {"mask_name", mask.name},
                {"wrinkles", mask.wrinkles.size()},
-               {"actions", actionIds(mask).size()}};
+               {"actions", mask.actions.size()}};
   if (!s.face.mesh.empty()) face["mesh"] = s.face.mesh.string();
   if (!s.face.landmarks.empty()) face["landmarks"] = s.face.landmarks.string();
   Json channels = Json::array();
@@ -143,10 +136,7 @@ int runCheck(const std::string& file, bool json) {
     loaded = std::move(m).value();
   }
   const WrinkleMask& mask = scene->face.mask.empty() ? referenceMask() : loaded;
-  const std::vector<std::string> actions = actionIds(mask);
-  std::vector<std::string> wrinkles;
-  for (const Wrinkle& w : mask.wrinkles) wrinkles.push_back(w.id);
-  if (Status st = validateSceneTargets(*scene, actions, wrinkles, file); !st)
+  if (Status st = validateSceneTargets(*scene, mask.actionIds(), mask.wrinkleIds(), file); !st)
     return badScene(file, st.error().message, json);
   const Json j = summary(file, *scene, mask);
   if (json)

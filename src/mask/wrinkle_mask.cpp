@@ -67,6 +67,18 @@ const Expression* WrinkleMask::findExpression(const std::string& id) const {
   return nullptr;
 }
 
+std::vector<std::string> WrinkleMask::actionIds() const {
+  std::vector<std::string> ids;
+  for (const FacialAction& a : actions) ids.push_back(a.id);
+  return ids;
+}
+
+std::vector<std::string> WrinkleMask::wrinkleIds() const {
+  std::vector<std::string> ids;
+  for (const Wrinkle& w : wrinkles) ids.push_back(w.id);
+  return ids;
+}
+
 const Wrinkle* WrinkleMask::findWrinkle(const std::string& id) const {
   for (const Wrinkle& w : wrinkles)
     if (w.id == id) return &w;

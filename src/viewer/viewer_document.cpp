@@ -175,18 +175,6 @@ Status checkRange(const std::string& what, double v, double lo, double hi) {
   return {};
 }
 
-std::vector<std::string> actionIds(const WrinkleMask& mask) {
-  std::vector<std::string> ids;
-  for (const FacialAction& a : mask.actions) ids.push_back(a.id);
-  return ids;
-}
-
-std::vector<std::string> wrinkleIds(const WrinkleMask& mask) {
-  std::vector<std::string> ids;
-  for (const Wrinkle& w : mask.wrinkles) ids.push_back(w.id);
-  return ids;
-}
-
 template <class T>
 std::optional<size_t> indexOf(const std::vector<T>& items, const std::string& id) {
   for (size_t i = 0; i < items.size(); ++i)
@@ -206,7 +194,7 @@ Expected<ViewerDocument> ViewerDocument::create(Scene scene, WrinkleMask mask,
   if (Status st = validateScene(scene); !st) return withContext(st.error(), name);
   if (Status st = validateMask(mask); !st) return withContext(st.error(), name + ": mask");
   if (mask.actions.empty()) return Error{name + ": the mask defines no facial actions"};
-  if (Status st = validateSceneTargets(scene, actionIds(mask), wrinkleIds(mask), name); !st)
+  if (Status st = validateSceneTargets(scene, mask.actionIds(), mask.wrinkleIds(), name); !st)
     return st.error();
   ViewerDocument doc;
   doc.scene_ = std::move(scene);

@@ -116,6 +116,9 @@ struct WrinkleMask {
   const CharacteristicPoint* findPoint(const std::string& id) const;
   const FacialAction* findAction(const std::string& id) const;
   const Expression* findExpression(const std::string& id) const;
+  // Ids in mask order (what a scene's "action:<id>" and "emphasis:<id>" targets must name).
+  std::vector<std::string> actionIds() const;
+  std::vector<std::string> wrinkleIds() const;
 };
 
 // Weight of a (u, v) point in a zone, in [0, 1].
