@@ -22,12 +22,14 @@ glm::vec3 faceNormal(const std::vector<glm::vec3>& p, const std::array<uint32_t,
   return l > 0.0f ? n / l : glm::vec3(0.0f);
 }
 
-// Triangles whose normal turned by more than 90 degrees from the rest mesh's.
-size_t turnedOver(const TriMesh& rest, const std::vector<glm::vec3>& posed) {
-  size_t n = 0;
-  for (const auto& t : rest.triangles)
-    if (glm::dot(faceNormal(rest.positions, t), faceNormal(posed, t)) < 0.0f) ++n;
-  return n;
+// The triangles whose normal turned by more than 90 degrees from the rest mesh's.
+std::vector<size_t> turnedOver(const TriMesh& rest, const std::vector<glm::vec3>& posed) {
+  std::vector<size_t> out;
+  for (size_t f = 0; f < rest.triangles.size(); ++f) {
+    const auto& t = rest.triangles[f];
+    if (glm::dot(faceNormal(rest.positions, t), faceNormal(posed, t)) < 0.0f) out.push_back(f);
+  }
+  return out;
 }
 
 FaceRig& defaultRig() {
@@ -46,7 +48,7 @@ std::vector<glm::vec3> settledUnder(const std::string& expression) {
 TEST(SkinQuality, ExpressionPresetsTurnNoTriangleOver) {
   const TriMesh& rest = defaultRig().restMesh().mesh;
   for (const char* e : {"neutral", "disgust", "surprise", "happiness_1", "scepticism", "really"})
-    EXPECT_EQ(turnedOver(rest, settledUnder(e)), 0u) << e;
+    EXPECT_EQ(turnedOver(rest, settledUnder(e)).size(), 0u) << e;
 }
 
 TEST(SkinQuality, TheBroadSmileFoldsOnlyAlongTheNasolabialLine) {
@@ -54,11 +56,10 @@ TEST(SkinQuality, TheBroadSmileFoldsOnlyAlongTheNasolabialLine) {
   // folds over the nasolabial line as a real one does, but more sharply than the grid can
   // resolve: a few triangles there turn over (docs/muscles.md, known limits). Nowhere else.
   const TriMesh& rest = defaultRig().restMesh().mesh;
-  const std::vector<glm::vec3> posed = settledUnder("happiness_2");
-  size_t elsewhere = 0, total = 0;
-  for (const auto& t : rest.triangles) {
-    if (glm::dot(faceNormal(rest.positions, t), faceNormal(posed, t)) >= 0.0f) continue;
-    ++total;
+  const std::vector<size_t> turned = turnedOver(rest, settledUnder("happiness_2"));
+  size_t elsewhere = 0;
+  for (size_t f : turned) {
+    const auto& t = rest.triangles[f];
     const glm::vec3 c = (rest.positions[t[0]] + rest.positions[t[1]] + rest.positions[t[2]]) / 3.0f;
     // Beside the mouth corners, between the nose wing and the corner.
     const bool nasolabial =
@@ -66,7 +67,7 @@ TEST(SkinQuality, TheBroadSmileFoldsOnlyAlongTheNasolabialLine) {
     if (!nasolabial) ++elsewhere;
   }
   EXPECT_EQ(elsewhere, 0u);
-  EXPECT_LT(total, rest.triangles.size() / 500);  // under 0.2 % of the skin
+  EXPECT_LT(turned.size(), rest.triangles.size() / 500);  // under 0.2 % of the skin
 }
 
 }  // namespace
