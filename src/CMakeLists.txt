@@ -16,6 +16,16 @@ target_link_libraries(mimic_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE mimic_warnings Ceres::ceres OpenMeshCore OpenSubdiv::osdCPU TinyGLTF::TinyGLTF)
 set_target_properties(mimic_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The spring solver's sweep, once per instruction set, chosen at run time. No FMA contraction in
+# any of them: every kernel must round exactly as the portable one does (same bits everywhere).
+set_source_files_properties(sim/spring_sweep_portable.cpp sim/spring_solver.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set_source_files_properties(sim/spring_sweep_avx2.cpp
+    PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(sim/spring_sweep_avx512.cpp
+    PROPERTIES COMPILE_OPTIONS "-mavx512f;-ffp-contract=off")
+endif()
 
 if(MIMIC_BUILD_RENDER)
   file(GLOB MIMIC_RENDER_SOURCES CONFIGURE_DEPENDS render/*.cpp)

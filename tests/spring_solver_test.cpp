@@ -212,6 +212,92 @@ TEST(SpringSolver, RestoringAStateResumesBitForBit) {
   EXPECT_EQ(b.state(), before);
 }
 
+// Shuffled vertex numbers, so the solver's breadth-first order differs from the file's.
+TriMesh shuffledMesh(const TriMesh& mesh, unsigned seed) {
+  std::vector<uint32_t> perm(mesh.vertexCount());
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(seed));
+  TriMesh out = mesh;
+  for (size_t i = 0; i < perm.size(); ++i) out.positions[perm[i]] = mesh.positions[i];
+  for (auto& t : out.triangles)
+    for (auto& v : t) v = perm[v];
+  return out;
+}
+
+TEST(SpringSolver, FusedStepsGiveTheBitsOfSeparateSteps) {
+  // step(dt, n) runs up to four steps in one pass, each a few chunks behind the one before;
+  // it must be exactly n calls of step(dt). Two components (one shuffled, with varying
+  // stiffness), so the sweep has vertices far apart and a ragged spring count.
+  TriMesh mesh = grid(61, 47);
+  const TriMesh second = shuffledMesh(grid(23, 17, 1.5f), 3);
+  const uint32_t offset = uint32_t(mesh.vertexCount());
+  for (glm::vec3 p : second.positions) mesh.positions.push_back(p + glm::vec3(200.0f, 0.0f, 0.0f));
+  for (auto t : second.triangles)
+    mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  SpringModelOptions mo;
+  mo.stiffnessScale.resize(mesh.vertexCount());
+  for (float& k : mo.stiffnessScale) k = 1.5f + u(rng);
+  std::vector<glm::vec3> f(mesh.vertexCount()), p = mesh.positions;
+  for (size_t i = 0; i < f.size(); ++i) {
+    f[i] = 30.0f * glm::vec3(u(rng), u(rng), u(rng));
+    p[i] += 0.3f * glm::vec3(u(rng), u(rng), u(rng));
+  }
+  SpringSolver fused = makeSolver(mesh, mo), separate = makeSolver(mesh, mo);
+  for (SpringSolver* s : {&fused, &separate}) {
+    ASSERT_TRUE(s->setExternalForces(f).ok());
+    ASSERT_TRUE(s->setPositions(p).ok());
+  }
+  const float dt = fused.stableTimeStep();
+  for (int count : {1, 2, 3, 4, 5, 7, 9}) {
+    fused.step(dt, count);
+    for (int k = 0; k < count; ++k) separate.step(dt);
+    ASSERT_EQ(fused.state(), separate.state()) << count << " steps";
+  }
+  EXPECT_GT(fused.kineticEnergy(), 0.0);  // it really moved
+  // advance() uses the fused steps: the same bits as its substeps one by one.
+  const StepSummary frame = fused.advance(1.0f / 24.0f);
+  ASSERT_GT(frame.substeps, 4);
+  for (int k = 0; k < frame.substeps; ++k) separate.step(frame.substep);
+  EXPECT_EQ(fused.state(), separate.state());
+}
+
+TEST(SpringSolver, EverySimdKernelGivesTheSameBits) {
+  // The portable (SSE2) sweep is the reference; AVX2 and AVX-512, where this CPU has them, must
+  // round every operation the same way (no FMA), so renders match across a farm's machines.
+  const TriMesh mesh = shuffledMesh(grid(37, 29), 8);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<glm::vec3> f(mesh.vertexCount()), p = mesh.positions;
+  for (size_t i = 0; i < f.size(); ++i) {
+    f[i] = 50.0f * glm::vec3(u(rng), u(rng), u(rng));
+    p[i] += 0.5f * glm::vec3(u(rng), u(rng), u(rng));
+  }
+  const auto run = [&](SimdKernel kernel) {
+    SpringSolverOptions so;
+    so.kernel = kernel;
+    EXPECT_TRUE(so.validate().ok()) << simdKernelName(kernel);
+    SpringSolver s = makeSolver(mesh, {}, so);
+    EXPECT_EQ(s.kernel(), kernel);
+    EXPECT_TRUE(s.setExternalForces(f).ok());
+    EXPECT_TRUE(s.setPositions(p).ok());
+    s.step(s.stableTimeStep());
+    for (int k = 0; k < 6; ++k) s.advance(1.0f / 30.0f);
+    return s.state();
+  };
+  const SpringState reference = run(SimdKernel::kPortable);
+  int compared = 0;
+  for (SimdKernel k : {SimdKernel::kAvx2, SimdKernel::kAvx512}) {
+    if (!simdKernelSupported(k)) continue;
+    EXPECT_EQ(run(k), reference) << simdKernelName(k);
+    ++compared;
+  }
+  SpringSolverOptions automatic;
+  EXPECT_NE(makeSolver(mesh, {}, automatic).kernel(), SimdKernel::kAuto);
+  RecordProperty("kernels_compared", compared);
+}
+
 TEST(SpringSolver, UniformForceTranslatesByForceOverRestStiffness) {
   // A uniform force leaves every spring at rest length; only F_r = k (P0 - P) resists.
   const TriMesh mesh = grid(12, 10);
@@ -263,7 +349,9 @@ TEST(SpringSolver, DampedEnergyDecreases) {
     solver.advance(1.0f / 30.0f);
     const double e = solver.springEnergy() + solver.kineticEnergy();
     // Symplectic Euler's energy wobbles at round-off level once the motion has died out.
-    if (energy > 1e-4 * initial) EXPECT_LE(e, energy * 1.0001) << "frame " << f;
+    if (energy > 1e-4 * initial) {
+      EXPECT_LE(e, energy * 1.0001) << "frame " << f;
+    }
     energy = e;
   }
   EXPECT_LT(energy, 1e-2 * initial);
@@ -391,10 +479,7 @@ TEST(SpringSolver, ResultDoesNotDependOnTheMeshVertexOrder) {
   std::vector<uint32_t> perm(mesh.vertexCount());
   std::iota(perm.begin(), perm.end(), 0u);
   std::shuffle(perm.begin(), perm.end(), std::mt19937(5));
-  TriMesh shuffled = mesh;
-  for (size_t i = 0; i < perm.size(); ++i) shuffled.positions[perm[i]] = mesh.positions[i];
-  for (auto& t : shuffled.triangles)
-    for (auto& v : t) v = perm[v];
+  const TriMesh shuffled = shuffledMesh(mesh, 5);
   std::vector<glm::vec3> f(mesh.vertexCount(), glm::vec3(0.0f)), fs = f;
   f[40] = {0.0f, 20.0f, 0.0f};
   fs[perm[40]] = f[40];

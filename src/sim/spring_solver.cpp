@@ -5,14 +5,15 @@
 #include <cmath>
 #include <numeric>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#include <xmmintrin.h>
-#endif
+#include "spring_sweep.h"
 
 namespace mimic {
 
 namespace {
+
+using sweep::kChunk;
+using sweep::kGroup;
+using sweep::kMaxFused;
 
 bool finitePositive(float x) {
   return std::isfinite(x) && x > 0.0f;
@@ -102,229 +103,53 @@ std::vector<uint32_t> breadthFirstOrder(size_t nv, const EdgeTable& e) {
   return order;
 }
 
-// Four floats in one register where the target has SSE2 (every x86-64), four scalars elsewhere.
-// Either way each lane is one IEEE single operation, so both give the same bits. Used as one
-// vertex (x, y, z, w = 0: a position, velocity or force is one 16-byte load) or as one lane
-// per spring.
-#if defined(__SSE2__)
-struct F4 {
-  __m128 v;
-};
-inline F4 load4(const float* p) {
-  return {_mm_loadu_ps(p)};
-}
-inline void store4(float* p, F4 a) {
-  _mm_storeu_ps(p, a.v);
-}
-inline F4 splat(float x) {
-  return {_mm_set1_ps(x)};
-}
-inline F4 operator+(F4 a, F4 b) {
-  return {_mm_add_ps(a.v, b.v)};
-}
-inline F4 operator-(F4 a, F4 b) {
-  return {_mm_sub_ps(a.v, b.v)};
-}
-inline F4 operator*(F4 a, F4 b) {
-  return {_mm_mul_ps(a.v, b.v)};
-}
-inline F4 sqrt4(F4 a) {
-  return {_mm_sqrt_ps(a.v)};
-}
-template <int L>
-inline F4 lane(F4 a) {
-  return {_mm_shuffle_ps(a.v, a.v, _MM_SHUFFLE(L, L, L, L))};
-}
-// (a.x b.x + a.y b.y) + a.z b.z, the order of the scalar expression.
-inline float dot3(F4 a, F4 b) {
-  const __m128 m = _mm_mul_ps(a.v, b.v);
-  const __m128 xy = _mm_add_ss(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 1, 1, 1)));
-  return _mm_cvtss_f32(_mm_add_ss(xy, _mm_movehl_ps(m, m)));
-}
-inline void transpose(F4& r0, F4& r1, F4& r2, F4& r3) {
-  _MM_TRANSPOSE4_PS(r0.v, r1.v, r2.v, r3.v);
-}
-// Lanes where len > 0 get value / len, the others exactly 0 (and no division by zero).
-inline F4 overPositive(F4 value, F4 len) {
-  const __m128 ok = _mm_cmpgt_ps(len.v, _mm_setzero_ps());
-  const __m128 den = _mm_or_ps(_mm_and_ps(ok, len.v), _mm_andnot_ps(ok, _mm_set1_ps(1.0f)));
-  return {_mm_and_ps(ok, _mm_div_ps(value.v, den))};
-}
-#else
-struct F4 {
-  float v[4];
-};
-template <typename Op>
-inline F4 map(F4 a, F4 b, Op op) {
-  return {{op(a.v[0], b.v[0]), op(a.v[1], b.v[1]), op(a.v[2], b.v[2]), op(a.v[3], b.v[3])}};
-}
-inline F4 load4(const float* p) {
-  return {{p[0], p[1], p[2], p[3]}};
-}
-inline void store4(float* p, F4 a) {
-  std::copy(a.v, a.v + 4, p);
-}
-inline F4 splat(float x) {
-  return {{x, x, x, x}};
-}
-inline F4 operator+(F4 a, F4 b) {
-  return map(a, b, [](float x, float y) { return x + y; });
-}
-inline F4 operator-(F4 a, F4 b) {
-  return map(a, b, [](float x, float y) { return x - y; });
-}
-inline F4 operator*(F4 a, F4 b) {
-  return map(a, b, [](float x, float y) { return x * y; });
-}
-inline F4 sqrt4(F4 a) {
-  return {{std::sqrt(a.v[0]), std::sqrt(a.v[1]), std::sqrt(a.v[2]), std::sqrt(a.v[3])}};
-}
-template <int L>
-inline F4 lane(F4 a) {
-  return splat(a.v[L]);
-}
-inline float dot3(F4 a, F4 b) {
-  return a.v[0] * b.v[0] + a.v[1] * b.v[1] + a.v[2] * b.v[2];
-}
-inline void transpose(F4& r0, F4& r1, F4& r2, F4& r3) {
-  F4* r[4] = {&r0, &r1, &r2, &r3};
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) std::swap(r[i]->v[j], r[j]->v[i]);
-}
-inline F4 overPositive(F4 value, F4 len) {
-  F4 out;
-  for (int i = 0; i < 4; ++i) out.v[i] = len.v[i] > 0.0f ? value.v[i] / len.v[i] : 0.0f;
-  return out;
-}
-#endif
-
-// Springs go through the kernel four at a time (the model is padded to whole groups); every
-// kChunk springs the vertices whose forces are complete are integrated.
-constexpr size_t kGroup = 4, kChunk = 64;
-
-// Everything one step reads and writes.
-struct Sweep {
-  float* x;  // positions, 4 floats per vertex
-  float* v;  // velocities
-  float* f;  // spring forces gathered so far this step (zero between steps)
-  const float *ext, *rest, *normal, *decay, *dtInvMass;
-  const uint32_t *a, *b;  // springs, sorted by a < b, padded to kGroup
-  const float *k, *len0;
-  size_t vertices, springs;
-  float kr, kn, dt;
-};
-
-// One sweep over the springs in order of their smaller end a. When every spring whose smaller
-// end is below vertex i has been summed, i's force is complete (a spring ending at i starts
-// below i), so i is integrated right there while its data is still in cache, and the springs
-// still to come only read vertices that have not moved yet: the same step as summing all
-// forces first, in one pass over memory instead of three.
-//
-// Per spring: d = P_b - P_a, c = k (|d| - l0) / |d| (0 for |d| = 0), F_a += c d, F_b -= c d.
-// A vertex's springs as the smaller end are consecutive, so their sum is kept in a register
-// (`run`) and added once; the other ends are scattered. Per vertex, symplectic Euler:
-// F = (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) + F_springs, v = (v + dt F / m) exp(-h dt / m),
-// P += dt v, and the spring force is cleared for the next step.
-[[gnu::always_inline]] inline void sweepBody(const Sweep& w) {
-  // Local restrict pointers: through the struct, every store would force the pointers to be
-  // reloaded.
-  float* __restrict X = w.x;
-  float* __restrict V = w.v;
-  float* __restrict F = w.f;
-  const float* __restrict ext = w.ext;
-  const float* __restrict rest = w.rest;
-  const float* __restrict nrm = w.normal;
-  const float* __restrict decay = w.decay;
-  const float* __restrict dtm = w.dtInvMass;
-  const uint32_t* __restrict A = w.a;
-  const uint32_t* __restrict B = w.b;
-  const float* __restrict K = w.k;
-  const float* __restrict L0 = w.len0;
-  const F4 kr = splat(w.kr), dt = splat(w.dt);
-  const float kn = w.kn;
-  const auto integrate = [&](size_t from, size_t to) __attribute__((always_inline)) {
-    for (size_t i = from; i < to; ++i) {
-      const size_t j = 4 * i;
-      const F4 x = load4(X + j), n = load4(nrm + j);
-      const F4 d = load4(rest + j) - x;
-      const F4 feedback = (load4(ext + j) + kr * d) + splat(kn * dot3(n, d)) * n;
-      const F4 v = (load4(V + j) + splat(dtm[i]) * (feedback + load4(F + j))) * splat(decay[i]);
-      store4(V + j, v);
-      store4(X + j, x + dt * v);
-      store4(F + j, splat(0.0f));
-    }
-  };
-  size_t done = 0;
-  uint32_t cur = w.springs ? A[0] : 0;
-  F4 run = splat(0.0f);
-  const auto flush = [&]() __attribute__((always_inline)) {
-    store4(F + 4 * cur, load4(F + 4 * cur) + run);
-  };
-  const auto apply = [&](uint32_t i, uint32_t j, F4 cd) __attribute__((always_inline)) {
-    if (i != cur) {
-      flush();
-      cur = i;
-      run = cd;
-    } else {
-      run = run + cd;
-    }
-    store4(F + 4 * j, load4(F + 4 * j) - cd);
-  };
-  for (size_t s = 0; s < w.springs; s += kGroup) {
-    const uint32_t* a = A + s;
-    const uint32_t* b = B + s;
-    const F4 d0 = load4(X + 4 * b[0]) - load4(X + 4 * a[0]);
-    const F4 d1 = load4(X + 4 * b[1]) - load4(X + 4 * a[1]);
-    const F4 d2 = load4(X + 4 * b[2]) - load4(X + 4 * a[2]);
-    const F4 d3 = load4(X + 4 * b[3]) - load4(X + 4 * a[3]);
-    F4 q0 = d0 * d0, q1 = d1 * d1, q2 = d2 * d2, q3 = d3 * d3;
-    transpose(q0, q1, q2, q3);  // q0 = the four dx^2, q1 = dy^2, q2 = dz^2
-    // The same expression (and rounding) as length3(), so a spring at rest gives exactly 0.
-    const F4 len = sqrt4((q0 + q1) + q2);
-    const F4 c = overPositive(load4(K + s) * (len - load4(L0 + s)), len);
-    apply(a[0], b[0], lane<0>(c) * d0);
-    apply(a[1], b[1], lane<1>(c) * d1);
-    apply(a[2], b[2], lane<2>(c) * d2);
-    apply(a[3], b[3], lane<3>(c) * d3);
-    const size_t next = s + kGroup;
-    if (next % kChunk == 0 && next < w.springs) {
-      const size_t ready = A[next];  // vertices below it are complete
-      if (cur < ready) {
-        flush();
-        cur = uint32_t(ready);
-        run = splat(0.0f);
-      }
-      integrate(done, ready);
-      done = std::max(done, ready);
-    }
-  }
-  if (w.springs) flush();
-  integrate(done, w.vertices);
-}
-
-void sweepPortable(const Sweep& w) {
-  sweepBody(w);
-}
-
+bool cpuHas(SimdKernel kernel) {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-// The same instructions in their AVX (VEX) encoding: fewer register copies, the same IEEE
-// operations and so the same bits. No FMA (it would round differently).
-__attribute__((target("avx2"))) void sweepAvx2(const Sweep& w) {
-  sweepBody(w);
-}
-using SweepKernel = void (*)(const Sweep&);
-SweepKernel pickSweepKernel() {
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") ? sweepAvx2 : sweepPortable;
-}
-#else
-using SweepKernel = void (*)(const Sweep&);
-SweepKernel pickSweepKernel() {
-  return sweepPortable;
-}
+  if (kernel == SimdKernel::kAvx2) return __builtin_cpu_supports("avx2");
+  if (kernel == SimdKernel::kAvx512) return __builtin_cpu_supports("avx512f");
 #endif
+  return kernel == SimdKernel::kPortable || kernel == SimdKernel::kAuto;
+}
+
+sweep::Kernel builtKernel(SimdKernel kernel) {
+  switch (kernel) {
+    case SimdKernel::kAvx2:
+      return sweep::avx2Kernel();
+    case SimdKernel::kAvx512:
+      return sweep::avx512Kernel();
+    default:
+      return sweep::portableKernel();
+  }
+}
+
+// The kernel that runs: the one asked for, or the widest this build and CPU have.
+SimdKernel resolve(SimdKernel kernel) {
+  if (kernel != SimdKernel::kAuto) return kernel;
+  for (SimdKernel k : {SimdKernel::kAvx512, SimdKernel::kAvx2})
+    if (simdKernelSupported(k)) return k;
+  return SimdKernel::kPortable;
+}
 
 }  // namespace
+
+const char* simdKernelName(SimdKernel kernel) {
+  switch (kernel) {
+    case SimdKernel::kAuto:
+      return "auto";
+    case SimdKernel::kPortable:
+      return "portable";
+    case SimdKernel::kAvx2:
+      return "avx2";
+    case SimdKernel::kAvx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+bool simdKernelSupported(SimdKernel kernel) {
+  return bool(builtKernel(kernel)) && cpuHas(kernel);
+}
 
 Status SpringModelOptions::validate(size_t vertexCount) const {
   if (!std::isfinite(edgeStiffness) || edgeStiffness < 0 || edgeStiffness > 1e9f)
@@ -442,6 +267,9 @@ Status SpringSolverOptions::validate() const {
     return Error{"rest normal stiffness must be in [0, 1e9]"};
   if (!std::isfinite(safety) || safety <= 0 || safety > 1) return Error{"safety must be in (0, 1]"};
   if (maxSubsteps < 1 || maxSubsteps > 10000000) return Error{"max substeps must be in [1, 1e7]"};
+  if (!simdKernelSupported(kernel))
+    return Error{std::string("the ") + simdKernelName(kernel) +
+                 " spring kernel is not available on this CPU or build"};
   return {};
 }
 
@@ -462,6 +290,8 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   for (auto* v : {&vel_, &force_, &external_}) v->assign(4 * n, 0.0f);
   invMass_.resize(n);
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
+  kernel_ = resolve(options_.kernel);
+  steps_ = builtKernel(kernel_).steps;
   buildSweep();
   computeStableStep();
 }
@@ -486,6 +316,16 @@ void SpringSolver::buildSweep() {
     sweepB_[t] = std::max(a, b);
     sweepK_[t] = model_.stiffness[s];
     sweepL_[t] = model_.restLength[s];
+  }
+  // Per chunk, the highest vertex its springs (and every earlier chunk's) touch, and the
+  // vertex its integration stops at; the last chunk integrates everything.
+  const size_t chunks = (padded + kChunk - 1) / kChunk;
+  sweepReach_.assign(chunks, 0);
+  uint32_t reach = 0;
+  for (size_t c = 0; c < chunks; ++c) {
+    const size_t end = std::min(padded, (c + 1) * kChunk);
+    for (size_t s = c * kChunk; s < end; ++s) reach = std::max(reach, sweepB_[s]);
+    sweepReach_[c] = end < padded ? std::max(reach, sweepA_[end]) : uint32_t(n);
   }
 }
 
@@ -534,8 +374,13 @@ Status SpringSolver::setExternalForces(const std::vector<glm::vec3>& forces) {
 }
 
 void SpringSolver::step(float dt) {
+  step(dt, 1);
+}
+
+void SpringSolver::step(float dt, int count) {
+  assert(count >= 0);
   const size_t n = model_.vertexCount();
-  if (n == 0) return;
+  if (n == 0 || count <= 0) return;
   // exp() per vertex per substep would cost as much as the springs: cache it per dt.
   if (dt != decayDt_) {
     decay_.resize(n);
@@ -546,7 +391,7 @@ void SpringSolver::step(float dt) {
     }
     decayDt_ = dt;
   }
-  Sweep w;
+  sweep::Sweep w;
   w.x = pos_.data();
   w.v = vel_.data();
   w.f = force_.data();
@@ -559,13 +404,13 @@ void SpringSolver::step(float dt) {
   w.b = sweepB_.data();
   w.k = sweepK_.data();
   w.len0 = sweepL_.data();
+  w.reach = sweepReach_.data();
   w.vertices = n;
   w.springs = sweepA_.size();
   w.kr = options_.restStiffness;
   w.kn = options_.restNormalStiffness;
   w.dt = dt;
-  static const SweepKernel kernel = pickSweepKernel();
-  kernel(w);
+  for (int done = 0; done < count; done += kMaxFused) steps_(w, std::min(kMaxFused, count - done));
 }
 
 StepSummary SpringSolver::advance(float frameTime) {
@@ -575,7 +420,7 @@ StepSummary SpringSolver::advance(float frameTime) {
   int steps = int(std::min<double>(wanted, options_.maxSubsteps));
   summary.clamped = wanted > options_.maxSubsteps;
   summary.substep = summary.clamped ? stableDt_ : frameTime / float(steps);
-  for (int s = 0; s < steps; ++s) step(summary.substep);
+  step(summary.substep, steps);
   summary.substeps = steps;
   summary.kineticEnergy = kineticEnergy();
   return summary;

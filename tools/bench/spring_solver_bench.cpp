@@ -3,7 +3,8 @@
 // one 30 fps animation frame of the default face with its muscles.
 //
 // BM_ReferenceEdgeScatter: the reference alone (springs = edges, the mesh's own order).
-// BM_SpringSolverStep: the solver's step(), with the reference stepped on the same mesh and the
+// BM_SpringSolverStep: the solver's step() (or step(dt, 4): four steps fused in one pass), with the
+// reference stepped as many times on the same mesh and the
 // same springs in the same iterations, each timed on this thread's CPU clock, so the ratio
 // (reference / solver) is measured under the same machine load: on a shared machine it is the
 // robust figure. Counters in ns: spring_step_ns, vertex_step_ns (the solver), ref_spring_step_ns,
@@ -12,9 +13,11 @@
 // here).
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <numeric>
 #include <random>
+#include <string>
 
 #include <benchmark/benchmark.h>
 #include <glm/geometric.hpp>
@@ -120,6 +123,15 @@ void BM_ReferenceEdgeScatter(benchmark::State& state) {
   perStep(state, ref.springs.size(), ref.x.size());
 }
 
+// MIMIC_SPRING_KERNEL=portable|avx2|avx512 compares the kernels (default: the widest).
+SpringSolverOptions solverOptions() {
+  SpringSolverOptions o;
+  const char* k = std::getenv("MIMIC_SPRING_KERNEL");
+  for (SimdKernel c : {SimdKernel::kPortable, SimdKernel::kAvx2, SimdKernel::kAvx512})
+    if (k && std::string(k) == simdKernelName(c)) o.kernel = c;
+  return o;
+}
+
 void BM_SpringSolverStep(benchmark::State& state) {
   const TriMesh mesh = gridMesh(sideFor(state.range(0)), state.range(1) != 0);
   SpringModelOptions mo;
@@ -150,23 +162,27 @@ void BM_SpringSolverStep(benchmark::State& state) {
   }
   std::sort(same.begin(), same.end());
   Reference ref(mesh, std::move(same));
-  SpringSolver solver(std::move(model), {});
+  SpringSolver solver(std::move(model), solverOptions());
   auto p = solver.positions();
   p[0].z += 0.5f;
   (void)solver.setPositions(p);
   const float dt = solver.stableTimeStep();
+  const int fused = int(state.range(3));
   double ours = 0.0, theirs = 0.0;
   for (auto _ : state) {
     const double t0 = threadSeconds();
-    solver.step(dt);
+    if (fused == 1)
+      solver.step(dt);
+    else
+      solver.step(dt, fused);
     const double t1 = threadSeconds();
-    ref.step();
+    for (int k = 0; k < fused; ++k) ref.step();
     const double t2 = threadSeconds();
     ours += t1 - t0;
     theirs += t2 - t1;
     state.SetIterationTime(t1 - t0);
   }
-  const double steps = double(state.iterations());
+  const double steps = double(state.iterations()) * fused;
   const double perSpring = 1e9 * ours / steps / double(springs);
   const double perVertex = 1e9 * ours / steps / double(vertices);
   state.counters["spring_step_ns"] = perSpring;
@@ -174,6 +190,7 @@ void BM_SpringSolverStep(benchmark::State& state) {
   state.counters["ref_spring_step_ns"] = 1e9 * theirs / steps / double(springs);
   state.counters["ratio_to_reference"] = theirs / ours;
   state.counters["vs_blender"] = 400.0 / perVertex;
+  state.SetLabel(simdKernelName(solver.kernel()));
 }
 
 void BM_BuildSpringModel(benchmark::State& state) {
@@ -200,12 +217,13 @@ void BM_DefaultFaceFrame30fps(benchmark::State& state) {
   state.counters["springs"] = double(rig.solver().model().springCount());
 }
 
-// Args: vertices, shuffled, (solver only) bending springs on.
+// Args: vertices, shuffled, (solver only) bending springs on, steps per call (1: step(dt);
+// 4: step(dt, 4), four steps in one pass over memory, as advance() runs a frame's substeps).
 BENCHMARK(BM_ReferenceEdgeScatter)
     ->ArgsProduct({{10000, 40000, 160000}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SpringSolverStep)
-    ->ArgsProduct({{10000, 40000, 160000}, {0, 1}, {0, 1}})
+    ->ArgsProduct({{10000, 40000, 160000}, {0, 1}, {0, 1}, {1, 4}})
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);

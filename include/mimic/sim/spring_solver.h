@@ -15,7 +15,8 @@
 // advances it with symplectic Euler. A step is one sweep over the springs sorted by their
 // smaller end, integrating each vertex as soon as its springs are summed (see step()).
 // advance(frameTime) splits the frame into substeps no longer than the stable step computed
-// from the stiffest node (Gershgorin bound on M^-1 K); damping is applied as the exact decay
+// from the stiffest node (Gershgorin bound on M^-1 K), several substeps per pass over memory
+// (step(dt, count)); damping is applied as the exact decay
 // exp(-h dt / m), which is stable for any h. So no option value that passes validate() can
 // make the state explode or become NaN. With zero external force a mesh at rest stays exactly
 // at rest. Positions in and out are in the mesh's own vertex order.
@@ -57,6 +58,18 @@ struct SpringModel {
 
 Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& options = {});
 
+namespace sweep {
+struct Sweep;
+struct Cursor;
+}  // namespace sweep
+
+// The instruction set the step runs on. All give the same bits (same IEEE operations in the same
+// order, no FMA); the wider ones are faster. kAuto takes the widest this CPU supports.
+enum class SimdKernel { kAuto, kPortable, kAvx2, kAvx512 };
+const char* simdKernelName(SimdKernel kernel);
+// Whether this build and this CPU can run `kernel` (kAuto and kPortable always can).
+bool simdKernelSupported(SimdKernel kernel);
+
 struct SpringSolverOptions {
   float damping = 2.0f;         // h, g/s
   float restStiffness = 20.0f;  // k of the rest feedback force F_r = k (P0 - P), g/s^2
@@ -69,7 +82,8 @@ struct SpringSolverOptions {
   // nonlinearity.
   float safety = 0.8f;
   int maxSubsteps = 10000;  // a frame never takes more (it then reports it could not)
-  Status validate() const;
+  SimdKernel kernel = SimdKernel::kAuto;
+  Status validate() const;  // also refuses a kernel this CPU cannot run
 };
 
 struct StepSummary {
@@ -107,6 +121,10 @@ class SpringSolver {
   // order of the springs sorted by their smaller end (a vertex's own springs as the smaller
   // end first added together, then to the sum so far).
   void step(float dt);
+  // `count` steps of dt: the same bits as calling step(dt) `count` times, but up to four steps
+  // share one pass over memory (each follows the one before a few hundred springs behind, on
+  // data still in cache), so a frame's substeps cost less than separate steps.
+  void step(float dt, int count);
   // Advances one animation frame of `frameTime` seconds in stable substeps.
   StepSummary advance(float frameTime);
 
@@ -120,6 +138,7 @@ class SpringSolver {
   double maxSpeed() const;  // mm/s, the fastest node
   double springEnergy() const;
   const SpringModel& model() const { return model_; }
+  SimdKernel kernel() const { return kernel_; }  // the one that runs (never kAuto)
 
  private:
   void computeStableStep();
@@ -138,6 +157,9 @@ class SpringSolver {
   // groups of the kernel with zero-stiffness, zero-length springs.
   std::vector<uint32_t> sweepA_, sweepB_;
   std::vector<float> sweepK_, sweepL_;
+  std::vector<uint32_t> sweepReach_;  // per chunk of the sweep, see buildSweep()
+  SimdKernel kernel_ = SimdKernel::kPortable;
+  void (*steps_)(const sweep::Sweep&, int) = nullptr;
 };
 
 }  // namespace mimic
