@@ -263,6 +263,50 @@ TEST(SpringSolver, FusedStepsGiveTheBitsOfSeparateSteps) {
   EXPECT_EQ(fused.state(), separate.state());
 }
 
+TEST(SpringSolver, ThreadsGiveTheBitsOfOneThread) {
+  // With threads, consecutive substeps run on different threads, each following the one before
+  // chunk by chunk: any missed dependency would show as different bits (run many frames so a
+  // race has chances to show).
+  const TriMesh mesh = shuffledMesh(grid(53, 41), 6);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<glm::vec3> f(mesh.vertexCount()), p = mesh.positions;
+  for (size_t i = 0; i < f.size(); ++i) {
+    f[i] = 40.0f * glm::vec3(u(rng), u(rng), u(rng));
+    p[i] += 0.4f * glm::vec3(u(rng), u(rng), u(rng));
+  }
+  const auto solver = [&](int threads) {
+    SpringSolverOptions so;
+    so.threads = threads;
+    SpringSolver s = makeSolver(mesh, {}, so);
+    EXPECT_TRUE(s.setExternalForces(f).ok());
+    EXPECT_TRUE(s.setPositions(p).ok());
+    return s;
+  };
+  SpringSolver one = solver(1), two = solver(2), three = solver(3);
+  const float dt = one.stableTimeStep();
+  for (int count : {1, 2, 3, 5, 8}) {
+    one.step(dt, count);
+    two.step(dt, count);
+    three.step(dt, count);
+    ASSERT_EQ(two.state(), one.state()) << count << " steps";
+    ASSERT_EQ(three.state(), one.state()) << count << " steps";
+  }
+  for (int frame = 0; frame < 30; ++frame) {
+    one.advance(1.0f / 24.0f);
+    two.advance(1.0f / 24.0f);
+    three.advance(1.0f / 24.0f);
+  }
+  EXPECT_EQ(two.state(), one.state());
+  EXPECT_EQ(three.state(), one.state());
+  EXPECT_GT(one.kineticEnergy(), 0.0);
+  SpringSolverOptions bad;
+  bad.threads = 0;
+  EXPECT_FALSE(bad.validate().ok());
+  bad.threads = 9;
+  EXPECT_FALSE(bad.validate().ok());
+}
+
 TEST(SpringSolver, EverySimdKernelGivesTheSameBits) {
   // The portable (SSE2) sweep is the reference; AVX2 and AVX-512, where this CPU has them, must
   // round every operation the same way (no FMA), so renders match across a farm's machines.

@@ -1,9 +1,13 @@
 #include "mimic/sim/spring_solver.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <numeric>
+#include <thread>
 
 #include "spring_sweep.h"
 
@@ -132,6 +136,103 @@ SimdKernel resolve(SimdKernel kernel) {
 }
 
 }  // namespace
+
+// Steps spread over threads: thread k runs steps k, k + T, k + 2T, ... of a job, each step
+// following the one before (on another thread) chunk by chunk under the same rule as
+// sweepSteps(): a chunk waits until the previous step has integrated every vertex it touches.
+// Each thread publishes its current step's progress in its own slot (step number and vertices
+// done, one 64-bit counter, release); a waiter acquires it, so what the previous step wrote is
+// visible, and the previous step has finished reading what this one is about to overwrite (it
+// never reads a vertex again once it has integrated it). The bits are those of one thread.
+class SpringSolver::StepThreads {
+ public:
+  explicit StepThreads(int threads) : slots_(size_t(threads)) {
+    for (int k = 1; k < threads; ++k) workers_.emplace_back([this, k] { workerLoop(k); });
+  }
+  ~StepThreads() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : workers_) t.join();
+  }
+  int threads() const { return int(slots_.size()); }
+
+  void run(sweep::ChunkFunction chunk, const sweep::Sweep& w, int steps) {
+    assert(steps >= 1);
+    for (Slot& s : slots_) s.progress.store(0, std::memory_order_relaxed);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      chunk_ = chunk;
+      sweep_ = w;
+      steps_ = steps;
+      pending_ = int(workers_.size());
+      ++generation_;
+    }
+    wake_.notify_all();
+    runSteps(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    finished_.wait(lock, [this] { return pending_ == 0; });
+  }
+
+ private:
+  struct alignas(64) Slot {
+    std::atomic<uint64_t> progress{0};  // step t (from 1) at `done` vertices: t (n + 1) + done
+  };
+
+  void workerLoop(int k) {
+    uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return quit_ || generation_ != seen; });
+        if (quit_) return;
+        seen = generation_;
+      }
+      runSteps(k);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        --pending_;
+      }
+      finished_.notify_one();
+    }
+  }
+
+  void runSteps(int k) {
+    const sweep::Sweep& w = sweep_;
+    const uint64_t stride = uint64_t(w.vertices) + 1;
+    const int T = threads();
+    for (int t = 1 + k; t <= steps_; t += T) {
+      sweep::Cursor c;
+      c.cur = w.springs ? w.a[0] : 0;
+      Slot& mine = slots_[size_t(k)];
+      const Slot& previous = slots_[size_t((t - 2 + T) % T)];
+      while (!c.finished()) {
+        if (t > 1) {
+          const uint32_t reach = w.reach[c.s / sweep::kChunk];
+          const uint64_t need =
+              uint64_t(t - 1) * stride + std::min<uint64_t>(reach + 1, w.vertices);
+          for (int spin = 0; previous.progress.load(std::memory_order_acquire) < need; ++spin)
+            if (spin > 64) std::this_thread::yield();
+        }
+        chunk_(w, c);
+        mine.progress.store(uint64_t(t) * stride + c.done, std::memory_order_release);
+      }
+    }
+  }
+
+  std::vector<Slot> slots_;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, finished_;
+  bool quit_ = false;
+  uint64_t generation_ = 0;
+  int pending_ = 0;
+  sweep::ChunkFunction chunk_ = nullptr;
+  sweep::Sweep sweep_{};
+  int steps_ = 0;
+};
 
 const char* simdKernelName(SimdKernel kernel) {
   switch (kernel) {
@@ -267,6 +368,7 @@ Status SpringSolverOptions::validate() const {
     return Error{"rest normal stiffness must be in [0, 1e9]"};
   if (!std::isfinite(safety) || safety <= 0 || safety > 1) return Error{"safety must be in (0, 1]"};
   if (maxSubsteps < 1 || maxSubsteps > 10000000) return Error{"max substeps must be in [1, 1e7]"};
+  if (threads < 1 || threads > 8) return Error{"solver threads must be in [1, 8]"};
   if (!simdKernelSupported(kernel))
     return Error{std::string("the ") + simdKernelName(kernel) +
                  " spring kernel is not available on this CPU or build"};
@@ -292,6 +394,7 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
   kernel_ = resolve(options_.kernel);
   steps_ = builtKernel(kernel_).steps;
+  chunk_ = builtKernel(kernel_).chunk;
   buildSweep();
   computeStableStep();
 }
@@ -410,6 +513,11 @@ void SpringSolver::step(float dt, int count) {
   w.kr = options_.restStiffness;
   w.kn = options_.restNormalStiffness;
   w.dt = dt;
+  if (options_.threads > 1 && count > 1) {
+    if (!threads_.pool) threads_.pool.reset(new StepThreads(options_.threads));
+    threads_.pool->run(chunk_, w, count);
+    return;
+  }
   for (int done = 0; done < count; done += kMaxFused) steps_(w, std::min(kMaxFused, count - done));
 }
 
@@ -522,6 +630,10 @@ double SpringSolver::springEnergy() const {
     e += 0.5 * options_.restNormalStiffness * along * along;
   }
   return e;
+}
+
+void SpringSolver::StepThreadsDeleter::operator()(StepThreads* t) const {
+  delete t;
 }
 
 }  // namespace mimic

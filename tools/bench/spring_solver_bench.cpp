@@ -193,6 +193,22 @@ void BM_SpringSolverStep(benchmark::State& state) {
   state.SetLabel(simdKernelName(solver.kernel()));
 }
 
+// Wall time of six substeps (a 30 fps frame of the face) with 1 or 2 threads on the 40k grid
+// with bending springs: the second thread counts only if the 2-thread row is 1.6x faster.
+void BM_SpringSolverThreads(benchmark::State& state) {
+  const TriMesh mesh = gridMesh(sideFor(state.range(0)), false);
+  SpringSolverOptions so = solverOptions();
+  so.threads = int(state.range(1));
+  SpringSolver solver(*buildSpringModel(mesh), so);
+  auto p = solver.positions();
+  p[0].z += 0.5f;
+  (void)solver.setPositions(p);
+  const float dt = solver.stableTimeStep();
+  for (auto _ : state) solver.step(dt, 6);
+  perStep(state, 6 * solver.model().springCount(), 6 * solver.model().vertexCount());
+  state.SetLabel(simdKernelName(solver.kernel()));
+}
+
 void BM_BuildSpringModel(benchmark::State& state) {
   const TriMesh mesh = gridMesh(sideFor(state.range(0)), true);
   for (auto _ : state) benchmark::DoNotOptimize(buildSpringModel(mesh));
@@ -225,6 +241,10 @@ BENCHMARK(BM_ReferenceEdgeScatter)
 BENCHMARK(BM_SpringSolverStep)
     ->ArgsProduct({{10000, 40000, 160000}, {0, 1}, {0, 1}, {1, 4}})
     ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SpringSolverThreads)
+    ->ArgsProduct({{40000, 160000}, {1, 2}})
+    ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DefaultFaceFrame30fps)->Unit(benchmark::kMillisecond);

@@ -22,6 +22,7 @@
 // at rest. Positions in and out are in the mesh's own vertex order.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,9 @@ struct SpringSolverOptions {
   float safety = 0.8f;
   int maxSubsteps = 10000;  // a frame never takes more (it then reports it could not)
   SimdKernel kernel = SimdKernel::kAuto;
+  // Threads for a frame's substeps, [1, 8]: substep t runs on thread t mod `threads`, each a
+  // few chunks behind the one before (see step(dt, count)), with the same bits as one thread.
+  int threads = 1;
   Status validate() const;  // also refuses a kernel this CPU cannot run
 };
 
@@ -123,7 +127,8 @@ class SpringSolver {
   void step(float dt);
   // `count` steps of dt: the same bits as calling step(dt) `count` times, but up to four steps
   // share one pass over memory (each follows the one before a few hundred springs behind, on
-  // data still in cache), so a frame's substeps cost less than separate steps.
+  // data still in cache), or with options.threads > 1 consecutive steps run on different
+  // threads, each following the one before the same way.
   void step(float dt, int count);
   // Advances one animation frame of `frameTime` seconds in stable substeps.
   StepSummary advance(float frameTime);
@@ -160,6 +165,24 @@ class SpringSolver {
   std::vector<uint32_t> sweepReach_;  // per chunk of the sweep, see buildSweep()
   SimdKernel kernel_ = SimdKernel::kPortable;
   void (*steps_)(const sweep::Sweep&, int) = nullptr;
+  void (*chunk_)(const sweep::Sweep&, sweep::Cursor&) = nullptr;
+  class StepThreads;
+  struct StepThreadsDeleter {
+    void operator()(StepThreads* t) const;
+  };
+  // The worker threads, made on first use; a copy of the solver makes its own.
+  struct ThreadsHolder {
+    std::unique_ptr<StepThreads, StepThreadsDeleter> pool;
+    ThreadsHolder() = default;
+    ThreadsHolder(const ThreadsHolder&) {}
+    ThreadsHolder& operator=(const ThreadsHolder&) {
+      pool.reset();
+      return *this;
+    }
+    ThreadsHolder(ThreadsHolder&&) = default;
+    ThreadsHolder& operator=(ThreadsHolder&&) = default;
+  };
+  ThreadsHolder threads_;
 };
 
 }  // namespace mimic
