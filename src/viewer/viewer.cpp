@@ -95,7 +95,7 @@ Viewer::~Viewer() {
   if (ui_ && ui_->drawQueries[0]) glDeleteQueries(2, ui_->drawQueries);
 }
 
-Status Viewer::rebuildFace() {
+Status Viewer::rebuildFace(bool keepView) {
   Expected<FaceRig> rig = FaceRig::create(document_.mask(), rigOptions(document_.scene()));
   if (!rig) return rig.error();
   Expected<WrinkleBulge> bulge = WrinkleBulge::create(rig->restMesh(), document_.mask());
@@ -107,11 +107,18 @@ Status Viewer::rebuildFace() {
   appliedPose_ = ~uint64_t(0);
   evaluator_.reset();
   evaluated_ = false;
+  maskEditor_.builtMaskRevision = document_.maskRevision();
+  if (keepView) {
+    selectWrinkle(selectedWrinkle_);
+    updateMesh();
+    return {};
+  }
   timelineMode_ = true;
   lastFrame_ = document_.frame();
   lastSlider_ = document_.sliderRevision();
   cameraPlaced_ = false;
   selectedWrinkle_ = -1;
+  maskEditor_.pointI = maskEditor_.pointJ = -1;
   updateMesh();
   return {};
 }
@@ -314,6 +321,7 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   if (overlays_.points)
     for (const PointVertex& p : rest.points)
       scene.markers.push_back({mesh_.positions[p.vertex], {1.0f, 0.85f, 0.1f}, 4.0f, false});
+  addMaskOverlays(scene);
   FrameTarget viewport = target;
   viewport.x = target.x + layout_.viewportX;
   viewport.y = target.y + target.height - layout_.viewportY - layout_.viewportHeight;
@@ -341,25 +349,13 @@ Status Viewer::drawViewport(const FrameTarget& target) {
 }
 
 void Viewer::pickWrinkle(float x, float y) {
-  const MaskMesh& rest = rig_->restMesh();
-  const float radius =
-      0.5f * glm::length(restBox_.size()) + glm::length(camera_.target - restBox_.center());
-  const Camera cam = camera_.toCamera(radius);
-  const float px = x - float(layout_.viewportX), py = y - float(layout_.viewportY);
-  float best = kPickRadiusPixels * kPickRadiusPixels;
-  int found = -1;
-  for (size_t w = 0; w < rest.wrinkles.size(); ++w)
-    for (uint32_t v : rest.wrinkles[w].vertices) {
-      const std::optional<glm::vec3> p =
-          projectToPixel(cam, layout_.viewportWidth, layout_.viewportHeight, mesh_.positions[v]);
-      if (!p) continue;
-      const float d2 = (p->x - px) * (p->x - px) + (p->y - py) * (p->y - py);
-      if (d2 < best) {
-        best = d2;
-        found = int(w);
-      }
-    }
-  selectWrinkle(found);
+  const MaskPick pick = pickAt(x, y);
+  if (pick.kind == MaskPick::Kind::ControlPoint) {
+    report(selectControlPoint(pick.i, pick.j));
+    return;
+  }
+  maskEditor_.pointI = maskEditor_.pointJ = -1;
+  selectWrinkle(pick.kind == MaskPick::Kind::Wrinkle ? pick.wrinkle : -1);
 }
 
 void Viewer::handleViewportInput() {
@@ -369,6 +365,8 @@ void Viewer::handleViewportInput() {
   const bool inside =
       m.x >= float(layout_.viewportX) && m.x < float(layout_.viewportX + layout_.viewportWidth) &&
       m.y >= float(layout_.viewportY) && m.y < float(layout_.viewportY + layout_.viewportHeight);
+  // A press on a control point while editing the mask drags the point, not the camera.
+  if (handleMaskDrag(!io.WantCaptureMouse && inside)) return;
   if (!io.WantCaptureMouse && inside) {
     for (int b = 0; b < 3; ++b)
       if (ImGui::IsMouseClicked(b)) {
@@ -407,6 +405,7 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   drawMenu();
   drawActionsPanel();
   drawFacePanel();
+  drawMaskPanel();
   drawTimelinePanel();
   drawStatusLine();
   drawPopups();
@@ -414,6 +413,7 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   handleViewportInput();
   const double uiMs = millisecondsSince(uiStart);
 
+  syncMaskRig();
   advancePlayback(elapsedSeconds);
   if (document_.frame() != lastFrame_) {
     lastFrame_ = document_.frame();

@@ -160,6 +160,65 @@ class CompoundEdit : public ViewerEdit {
   std::vector<std::unique_ptr<ViewerEdit>> edits_;
 };
 
+// A core MaskCommand on the document's mask. The pose's emphasis follows the wrinkles by id
+// (a renamed wrinkle keeps its value, a new one starts at its own emphasis); an emphasis
+// channel follows its wrinkle's rename and goes with its deletion. revert() restores the mask
+// (the command's exact revert), the pose and the channels as they were.
+class MaskEdit : public ViewerEdit {
+ public:
+  struct Effects {
+    std::string renamedFrom, renamedTo;  // a rename
+    std::string deleted;                 // a deletion
+    std::string emphasisOf;              // the base emphasis of this wrinkle changed
+  };
+  MaskEdit(std::unique_ptr<MaskCommand> command, Effects effects)
+      : command_(std::move(command)), effects_(std::move(effects)) {}
+  Status apply(ViewerDocument& doc) override {
+    const std::vector<std::string> oldIds = doc.mask_.wrinkleIds();
+    if (Status st = command_->apply(doc.mask_); !st) return st;
+    poseBefore_ = doc.pose_;
+    channelsBefore_ = doc.scene_.channels;
+    std::vector<double> emphasis;
+    for (const Wrinkle& w : doc.mask_.wrinkles) {
+      const std::string old = w.id == effects_.renamedTo ? effects_.renamedFrom : w.id;
+      const auto it = std::find(oldIds.begin(), oldIds.end(), old);
+      const bool keep = it != oldIds.end() && w.id != effects_.emphasisOf;
+      emphasis.push_back(keep ? poseBefore_.emphasis[size_t(it - oldIds.begin())] : w.emphasis);
+    }
+    doc.pose_.emphasis = std::move(emphasis);
+    std::vector<Channel>& channels = doc.scene_.channels;
+    for (size_t c = channels.size(); c-- > 0;) {
+      ChannelTarget& t = channels[c].target;
+      if (t.kind != ChannelKind::Emphasis) continue;
+      if (t.id == effects_.deleted)
+        channels.erase(channels.begin() + ptrdiff_t(c));
+      else if (!effects_.renamedFrom.empty() && t.id == effects_.renamedFrom)
+        t.id = effects_.renamedTo;
+    }
+    changed(doc);
+    return {};
+  }
+  void revert(ViewerDocument& doc) override {
+    command_->revert(doc.mask_);
+    doc.pose_ = poseBefore_;
+    doc.scene_.channels = channelsBefore_;
+    changed(doc);
+  }
+  std::string label() const override { return command_->label(); }
+
+ private:
+  static void changed(ViewerDocument& doc) {
+    ++doc.maskRevision_;
+    doc.sceneChanged();
+    doc.syncPoseToChannels();
+    ++doc.sliderRevision_;
+  }
+  std::unique_ptr<MaskCommand> command_;
+  Effects effects_;
+  Pose poseBefore_;
+  std::vector<Channel> channelsBefore_;
+};
+
 namespace {
 
 std::string formatValue(double v) {
@@ -204,6 +263,7 @@ Expected<ViewerDocument> ViewerDocument::create(Scene scene, WrinkleMask mask,
   doc.frame_ = doc.scene_.frameStart;
   doc.pose_ = doc.defaultPose();
   doc.syncPoseToChannels();
+  doc.savedMask_ = serializeMask(doc.mask_);
   return doc;
 }
 
@@ -487,10 +547,67 @@ Status ViewerDocument::save() {
   return saveAs(path_);
 }
 
+bool ViewerDocument::maskEdited() const {
+  if (maskCheckedRevision_ != maskRevision_) {
+    maskEdited_ = serializeMask(mask_) != savedMask_;
+    maskCheckedRevision_ = maskRevision_;
+  }
+  return maskEdited_;
+}
+
+std::filesystem::path ViewerDocument::maskPathFor(const std::filesystem::path& scenePath) {
+  return scenePath.parent_path() / (scenePath.stem().string() + ".mask.json");
+}
+
+Status ViewerDocument::editMask(std::unique_ptr<MaskCommand> command) {
+  if (!command) return Error{"no mask edit"};
+  // What the command will do to ids, read before it runs (the commands keep them private).
+  MaskEdit::Effects effects;
+  const std::string label = command->label();
+  WrinkleMask after = mask_;
+  if (Status st = command->apply(after); !st) return st;
+  const std::vector<std::string> before = mask_.wrinkleIds();
+  const std::vector<std::string> ids = after.wrinkleIds();
+  if (ids.size() + 1 == before.size()) {
+    for (const std::string& id : before)
+      if (std::find(ids.begin(), ids.end(), id) == ids.end()) effects.deleted = id;
+  } else if (ids.size() == before.size()) {
+    for (size_t k = 0; k < ids.size(); ++k)
+      if (ids[k] != before[k]) {
+        effects.renamedFrom = before[k];
+        effects.renamedTo = ids[k];
+      }
+    for (size_t k = 0; k < ids.size(); ++k)
+      if (after.wrinkles[k].emphasis != mask_.wrinkles[k].emphasis) effects.emphasisOf = ids[k];
+  }
+  if (Status st = validateMask(after); !st) return withContext(st.error(), label);
+  // The trial ran on a copy; apply() on the document's mask records its own revert data.
+  return execute(std::make_unique<MaskEdit>(std::move(command), std::move(effects)));
+}
+
 Status ViewerDocument::saveAs(const std::filesystem::path& path) {
-  if (Status st = saveScene(path, scene_); !st) return st;
+  const std::filesystem::path previousMask = scene_.face.mask;
+  if (maskEdited()) {
+    // The edited mask goes beside the scene; a file there that the scene does not name is
+    // someone else's and stays as it is.
+    const std::filesystem::path maskPath = std::filesystem::absolute(maskPathFor(path));
+    std::error_code ec;
+    const bool named =
+        !previousMask.empty() && std::filesystem::equivalent(previousMask, maskPath, ec);
+    if (!named && std::filesystem::exists(maskPath))
+      return Error{maskPath.string() +
+                   " exists and is not this scene's mask: save the scene under another name"};
+    if (Status st = saveMask(maskPath, mask_); !st) return st;
+    scene_.face.mask = maskPath;
+  }
+  if (Status st = saveScene(path, scene_); !st) {
+    scene_.face.mask = previousMask;
+    return st;
+  }
   path_ = path;
   saved_ = scene_;
+  savedMask_ = serializeMask(mask_);
+  maskCheckedRevision_ = ~uint64_t(0);
   return {};
 }
 

@@ -70,6 +70,11 @@ void Viewer::drawMenu() {
     ImGui::MenuItem("Characteristic points", nullptr, &overlays_.points);
     ImGui::MenuItem("Sprung mesh wireframe", nullptr, &overlays_.wireframe);
     ImGui::MenuItem("Frame times", nullptr, &overlays_.timings);
+    ImGui::MenuItem("Muscle attachments", nullptr, &overlays_.muscles);
+    ImGui::MenuItem("Muscle forces", nullptr, &overlays_.forces);
+    ImGui::MenuItem("Fitted cylinder", nullptr, &overlays_.cylinder);
+    if (ImGui::MenuItem("Edit mask", nullptr, maskEditor_.editing))
+      setMaskEditing(!maskEditor_.editing);
     ImGui::Separator();
     if (ImGui::MenuItem("Frame all", "F")) frameAll();
     ImGui::EndMenu();
@@ -130,7 +135,7 @@ void Viewer::drawActionsPanel() {
 void Viewer::drawFacePanel() {
   Ui& ui = *ui_;
   placeWindow(float(layout_.viewportX + layout_.viewportWidth), layout_.menuHeight,
-              layout_.rightWidth, float(layout_.viewportHeight));
+              layout_.rightWidth, float(layout_.viewportHeight) - maskPanelHeight());
   ImGui::Begin("Face", nullptr, kPanelFlags);
   double age = document_.pose().age;
   const double ageLo = 0.0, ageHi = 100.0;
@@ -152,6 +157,11 @@ void Viewer::drawFacePanel() {
   ImGui::Checkbox("Wireframe", &overlays_.wireframe);
   ImGui::SameLine();
   ImGui::Checkbox("Times", &overlays_.timings);
+  ImGui::Checkbox("Muscles", &overlays_.muscles);
+  ImGui::SameLine();
+  ImGui::Checkbox("Forces", &overlays_.forces);
+  ImGui::SameLine();
+  ImGui::Checkbox("Cylinder", &overlays_.cylinder);
   ImGui::Separator();
   ImGui::TextUnformatted("Wrinkles (emphasis)");
   const WrinkleMask& mask = document_.mask();
@@ -304,6 +314,7 @@ void Viewer::handleShortcuts() {
     else
       document_.undo();
   }
+  if (ImGui::IsKeyPressed('Y', false)) document_.redo();
   if (ImGui::IsKeyPressed('S', false)) {
     if (document_.path().empty()) {
       ui_->fileAction = Ui::FileAction::SaveAs;

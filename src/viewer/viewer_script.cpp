@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "mimic/io/mesh_io.h"
+#include "mimic/mask/mask_edit.h"
 #include "mimic/util/atomic_file.h"
 
 namespace mimic {
@@ -29,7 +30,20 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"age", {"YEARS:n"}, "set the age slider"},
       {"emphasis", {"WRINKLE:w", "VALUE:n"}, "set a wrinkle's emphasis"},
       {"select", {"WRINKLE:w"}, "select a wrinkle (none: clear the selection)"},
-      {"overlay", {"wrinkles|points|wireframe|timings:w", "on|off:b"}, "toggle an overlay"},
+      {"overlay",
+       {"wrinkles|points|wireframe|timings|muscles|forces|cylinder:w", "on|off:b"},
+       "toggle an overlay"},
+      {"mask-edit", {"on|off:b"}, "mask editing: control points show and drag"},
+      {"select-point", {"I:i", "J:i"}, "select control point (I, J) (-1 -1: none)"},
+      {"move-point", {"I:i", "J:i", "DX:n", "DY:n", "DZ:n"}, "move a control point by mm"},
+      {"drag-point", {"I:i", "J:i", "X:n", "Y:n"}, "drag a control point to window pixel (X, Y)"},
+      {"rename-wrinkle", {"WRINKLE:w", "NEW:w"}, "rename a wrinkle of the mask"},
+      {"delete-wrinkle", {"WRINKLE:w"}, "delete a wrinkle of the mask"},
+      {"add-wrinkle",
+       {"ID:w", "u|v:w", "LINE:i", "FROM:i", "TO:i", "[symmetric|asymmetric]:w"},
+       "add a wrinkle along knot line LINE from knot FROM to TO"},
+      {"insert-knot", {"u|v:w", "AT:n"}, "insert a knot line of the mask at parameter AT"},
+      {"mask-emphasis", {"WRINKLE:w", "VALUE:n"}, "set a wrinkle's emphasis in the mask"},
       {"camera", {"YAW:n", "PITCH:n"}, "look from this direction and frame the face"},
       {"orbit", {"DX:n", "DY:n"}, "orbit as a left drag of (DX, DY) pixels does"},
       {"pan", {"DX:n", "DY:n"}, "pan as a middle drag of (DX, DY) pixels does"},
@@ -178,8 +192,17 @@ Status checkLine(const std::vector<std::string>& words) {
       words[3] != "bezier")
     return Error{"interpolation: mode '" + words[3] + "' must be constant, linear or bezier"};
   if (words[0] == "overlay" && words[1] != "wrinkles" && words[1] != "points" &&
-      words[1] != "wireframe" && words[1] != "timings")
-    return Error{"overlay: '" + words[1] + "' must be wrinkles, points, wireframe or timings"};
+      words[1] != "wireframe" && words[1] != "timings" && words[1] != "muscles" &&
+      words[1] != "forces" && words[1] != "cylinder")
+    return Error{"overlay: '" + words[1] +
+                 "' must be wrinkles, points, wireframe, timings, muscles, forces or cylinder"};
+  if ((words[0] == "add-wrinkle" || words[0] == "insert-knot") &&
+      words[words[0] == "add-wrinkle" ? 2 : 1] != "u" &&
+      words[words[0] == "add-wrinkle" ? 2 : 1] != "v")
+    return Error{words[0] + ": the axis must be u or v"};
+  if (words[0] == "add-wrinkle" && given == 6 && words[6] != "symmetric" &&
+      words[6] != "asymmetric")
+    return Error{"add-wrinkle: kind '" + words[6] + "' must be symmetric or asymmetric"};
   if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
@@ -218,6 +241,8 @@ class Runner {
     return ActionError{st.error().message, false};
   }
   std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button);
+  // The mask editor's actions; nullopt when `w` is not one of them.
+  std::optional<std::optional<ActionError>> runMaskAction(const std::vector<std::string>& w);
 
   OffscreenViewer& host_;
   Viewer& viewer_;
@@ -243,6 +268,56 @@ std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, 
   if (auto e = failed(drawFrame(0.0, m))) return e;
   m.x = m.y = -1.0f;
   return failed(drawFrame(0.0, m));
+}
+
+std::optional<std::optional<ActionError>> Runner::runMaskAction(const std::vector<std::string>& w) {
+  ViewerDocument& doc = viewer_.document();
+  const std::string& a = w[0];
+  auto num = [&](size_t i) { return *parseNumber(w[i]); };
+  auto integer = [&](size_t i) { return *parseInt(w[i]); };
+  auto wrinkle = [&](const std::string& id) -> std::optional<ActionError> {
+    if (doc.mask().findWrinkle(id)) return std::nullopt;
+    return ActionError{"unknown wrinkle '" + id + "'"};
+  };
+  if (a == "mask-edit") {
+    viewer_.setMaskEditing(w[1] == "on");
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-point") return refused(viewer_.selectControlPoint(integer(1), integer(2)));
+  if (a == "move-point") {
+    const ControlGrid& g = doc.mask().grid;
+    const int i = integer(1), j = integer(2);
+    if (auto e = refused(viewer_.selectControlPoint(i, j))) return e;
+    return refused(viewer_.moveControlPoint(i, j, g.at(i, j) + glm::dvec3(num(3), num(4), num(5))));
+  }
+  if (a == "drag-point")
+    return refused(
+        viewer_.dragControlPointTo(integer(1), integer(2), float(num(3)), float(num(4))));
+  if (a == "rename-wrinkle") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(renameWrinkle(w[1], w[2])));
+  }
+  if (a == "delete-wrinkle") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(deleteWrinkle(w[1])));
+  }
+  if (a == "mask-emphasis") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(setWrinkleEmphasis(w[1], num(2))));
+  }
+  if (a == "add-wrinkle") {
+    Wrinkle wr;
+    wr.id = w[1];
+    wr.axis = w[2] == "u" ? IsoAxis::U : IsoAxis::V;
+    wr.line = integer(3);
+    wr.from = integer(4);
+    wr.to = integer(5);
+    wr.kind = w.size() == 7 && w[6] == "asymmetric" ? BulgeKind::Asymmetric : BulgeKind::Symmetric;
+    return refused(doc.editMask(addWrinkle(wr)));
+  }
+  if (a == "insert-knot")
+    return refused(doc.editMask(insertKnotLine(w[1] == "u" ? IsoAxis::U : IsoAxis::V, num(2))));
+  return std::nullopt;
 }
 
 std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
@@ -276,9 +351,13 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     (w[1] == "wrinkles"    ? o.wrinkles
      : w[1] == "points"    ? o.points
      : w[1] == "wireframe" ? o.wireframe
+     : w[1] == "muscles"   ? o.muscles
+     : w[1] == "forces"    ? o.forces
+     : w[1] == "cylinder"  ? o.cylinder
                            : o.timings) = on;
     return std::nullopt;
   }
+  if (auto handled = runMaskAction(w)) return *handled;
   if (a == "camera") {
     if (std::abs(num(2)) >= 89.0) return ActionError{"camera: pitch must be within (-89, 89)"};
     viewer_.camera().yawDegrees = float(num(1));

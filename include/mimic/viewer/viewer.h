@@ -40,6 +40,7 @@
 #include "mimic/util/expected.h"
 #include "mimic/viewer/orbit_camera.h"
 #include "mimic/viewer/viewer_document.h"
+#include "mimic/viewer/viewer_mask.h"
 
 namespace mimic {
 
@@ -54,7 +55,10 @@ struct ViewerOverlays {
   bool wrinkles = true;  // isolines coloured by wrinkle, the selected one highlighted
   bool points = true;    // characteristic points
   bool wireframe = false;
-  bool timings = true;  // the frame-time overlay
+  bool timings = true;    // the frame-time overlay
+  bool muscles = false;   // muscle attachments: origin/insertion discs, zone outlines
+  bool forces = false;    // the muscles' force vectors at the current amplitudes
+  bool cylinder = false;  // the cylinder fitted to the rest face
 };
 
 // What the last frame cost (milliseconds of wall time) and how the skin kept up.
@@ -105,6 +109,23 @@ class Viewer {
   void selectWrinkle(int index);
   int selectedWrinkle() const { return selectedWrinkle_; }
 
+  // Mask editing (viewer_mask_panel.cpp). Edits go through the document's history; when the
+  // mask changes the rig is rebuilt from it at the next frame, keeping the view.
+  MaskEditorState& maskEditor() { return maskEditor_; }
+  void setMaskEditing(bool on);
+  // Selects control point (i, j) of the grid (-1, -1: none); an Error outside the grid.
+  Status selectControlPoint(int i, int j);
+  // Moves a control point to `to` (mm), or so that it projects to window pixel (x, y) (in the
+  // plane through it parallel to the screen): one undo entry.
+  Status moveControlPoint(int i, int j, const glm::dvec3& to);
+  Status dragControlPointTo(int i, int j, float x, float y);
+  // What a click at window pixel (x, y) would select (control points only while editing).
+  MaskPick pickAt(float x, float y) const;
+  Camera viewportCamera() const;
+  // The cylinder fitted to the rest face (fitted once per mask revision); empty when the fit
+  // failed (the status line says why).
+  const std::optional<CylinderFitSummary>& fittedCylinder();
+
   // The channel the curve editor shows, and a selection of its keys (an Error for a key it
   // does not have).
   void showChannel(const ChannelTarget& target);
@@ -131,7 +152,8 @@ class Viewer {
  private:
   struct Ui;
   explicit Viewer(ViewerDocument document);
-  Status rebuildFace();
+  // keepView: after a mask edit (camera, selection and face source stay).
+  Status rebuildFace(bool keepView = false);
   void simulate(double elapsed);
   void goLive();
   Status showTimelineFrame();
@@ -150,6 +172,12 @@ class Viewer {
   void drawPopups();
   void handleShortcuts();
   void report(const Status& st);
+  void drawMaskPanel();
+  float maskPanelHeight() const;
+  void addMaskOverlays(RenderScene& scene);
+  bool handleMaskDrag(bool pressInside);
+  void syncMaskRig();
+  std::vector<ControlHandle> visibleHandles() const;
 
   ViewerDocument document_;
   ViewerOptions options_;
@@ -179,6 +207,7 @@ class Viewer {
   bool timelineMode_ = true;
   int lastFrame_ = 0;
   uint64_t lastSlider_ = 0;
+  MaskEditorState maskEditor_;
   std::unique_ptr<Ui> ui_;
   void* imgui_ = nullptr;  // ImGuiContext
 };

@@ -26,6 +26,14 @@
 //
 // Saving goes through saveScene (atomic). isDirty() compares the scene with the one last
 // loaded or saved, so undoing back to it clears the flag.
+//
+// Mask edits (editMask) are the core's MaskCommands (mask_edit.h) in the same history. They
+// keep the pose and the channels consistent: a renamed wrinkle takes its emphasis channel
+// along, a deleted one takes its channel away (undo puts both back), a new wrinkle starts at
+// its own emphasis. An edited mask is saved with the scene: atomically, beside it as
+// "<scene>.mask.json" (what `mimic transfer` writes), and the scene then names that file; a
+// file of that name the scene does not already name is never overwritten (an Error), and the
+// built-in reference mask is never written.
 
 #include <cstdint>
 #include <filesystem>
@@ -37,6 +45,7 @@
 #include "mimic/anim/curve.h"
 #include "mimic/anim/curve_edit.h"
 #include "mimic/anim/scene.h"
+#include "mimic/mask/mask_edit.h"
 #include "mimic/mask/wrinkle_mask.h"
 #include "mimic/util/expected.h"
 
@@ -71,7 +80,11 @@ class ViewerDocument {
   const WrinkleMask& mask() const { return mask_; }
   const std::filesystem::path& path() const { return path_; }
   const Pose& pose() const { return pose_; }
-  bool isDirty() const { return !(scene_ == saved_); }
+  bool isDirty() const { return !(scene_ == saved_) || maskEdited(); }
+  // True when the mask differs from the one last loaded or saved (undo back clears it).
+  bool maskEdited() const;
+  // Changes each time the mask changes (so the rig built from it must be rebuilt).
+  uint64_t maskRevision() const { return maskRevision_; }
   // Changes each time the pose changes (edits, undo, the playhead), so the viewer knows when
   // to hand new amplitudes to its rig.
   uint64_t poseRevision() const { return poseRevision_; }
@@ -109,6 +122,11 @@ class ViewerDocument {
   Status setInterpolation(const ChannelTarget& target, KeySelection keys, Interpolation mode);
   Status setFrameRange(int start, int end);
 
+  // Mask edits (undoable; see the contract above). An Error (the command's) changes nothing.
+  Status editMask(std::unique_ptr<MaskCommand> command);
+  // Where save() writes the edited mask: "<scene stem>.mask.json" beside the scene.
+  static std::filesystem::path maskPathFor(const std::filesystem::path& scenePath);
+
   bool canUndo() const;
   bool canRedo() const;
   bool undo();
@@ -126,6 +144,7 @@ class ViewerDocument {
   friend class CurveEdit;
   friend class SceneEdit;
   friend class CompoundEdit;
+  friend class MaskEdit;
 
   ViewerDocument() = default;
   Status execute(std::unique_ptr<ViewerEdit> edit);
@@ -147,6 +166,10 @@ class ViewerDocument {
   uint64_t poseRevision_ = 0;
   uint64_t sceneRevision_ = 0;
   uint64_t sliderRevision_ = 0;
+  uint64_t maskRevision_ = 0;
+  std::string savedMask_;  // serializeMask of the mask last loaded or saved
+  mutable uint64_t maskCheckedRevision_ = ~uint64_t(0);
+  mutable bool maskEdited_ = false;
   std::vector<std::unique_ptr<ViewerEdit>> undo_;
   std::vector<std::unique_ptr<ViewerEdit>> redo_;
 };

@@ -1,0 +1,140 @@
+#pragma once
+// The viewer's wrinkle-mask editor and its viewport overlays, as pure functions the Viewer
+// calls (no GL, no ImGui), so that picking, dragging and the overlays' geometry are tested
+// directly.
+//
+// Picking. pickMaskElement() projects the wrinkle isolines (polylines) and the control-point
+// handles with the viewport's camera and returns the nearest within `radiusPixels` of the
+// cursor, distance measured to the projected polyline's segments. A handle within the radius
+// wins over any wrinkle (handles are small targets drawn over the lines). Points behind the eye
+// are skipped. Pixels: the viewport's, origin top left (camera.h's convention).
+//
+// Dragging. dragInViewPlane() moves a world point so that its projection follows the cursor
+// from one pixel to another, keeping its depth: the displacement lies in the plane through the
+// point parallel to the image plane.
+//
+// Control region. The Cardinal surface over knot segment k of an axis depends on control
+// indices k .. k + 3, and knot k is control index k + 1; controlRegion() lists the handles
+// whose moves reshape a wrinkle (its run and the rows either side of its line), or the 5 x 5
+// neighbourhood of a control point.
+//
+// Overlays (added to a RenderScene; positions are the displayed mesh's, so they follow the
+// deformed face): muscle attachments (origin and insertion discs per force field, each action
+// in its palette colour; zones as ellipse outlines in (u, v) mapped onto the face), force
+// vectors (the MuscleRig's sparse forces at the current amplitudes on a subsampled grid, as
+// arrows scaled by the 90th percentile of their magnitudes; the jaw's rotation is geometry, not a
+// force, and is not drawn), and the fitted cylinder (fitCylinder on the rest face, drawn as
+// rings and rulings over the face's extent along the axis).
+//
+// Units: mm; uv in the mask's knot parameters.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "mimic/geometry/cylinder_fit.h"
+#include "mimic/mask/mask_tessellation.h"
+#include "mimic/mask/wrinkle_mask.h"
+#include "mimic/render/camera.h"
+#include "mimic/render/render_scene.h"
+#include "mimic/sim/muscle_rig.h"
+
+namespace mimic {
+
+struct ControlHandle {
+  int i = 0, j = 0;  // control grid indices
+  glm::vec3 position{0.0f};
+};
+
+struct MaskPick {
+  enum class Kind { None, Wrinkle, ControlPoint };
+  Kind kind = Kind::None;
+  int wrinkle = -1;  // index into the lines given, for Kind::Wrinkle
+  int i = -1, j = -1;
+  float distancePixels = 0.0f;
+};
+
+MaskPick pickMaskElement(const Camera& camera, int width, int height, glm::vec2 pixel,
+                         const std::vector<std::vector<glm::vec3>>& wrinkleLines,
+                         const std::vector<ControlHandle>& handles, float radiusPixels);
+
+glm::dvec3 dragInViewPlane(const Camera& camera, int width, int height, const glm::dvec3& start,
+                           glm::vec2 fromPixel, glm::vec2 toPixel);
+
+// Handles of the region a wrinkle (index into mask.wrinkles) or a control point (i, j) shapes,
+// positions from the mask's grid. An out-of-range index gives an empty list.
+std::vector<ControlHandle> controlRegionOfWrinkle(const WrinkleMask& mask, int wrinkle);
+std::vector<ControlHandle> controlRegionAround(const WrinkleMask& mask, int i, int j);
+
+// Every wrinkle's isoline on the mask surface (the cheap preview while a point is dragged).
+std::vector<std::vector<glm::vec3>> maskWrinkleLines(const WrinkleMask& mask);
+
+// The displayed position of the surface point with parameters uv: bilinear over the sprung
+// grid cell holding uv (clamped to the domain).
+glm::vec3 surfaceAtUv(const MaskMesh& rest, const std::vector<glm::vec3>& positions, glm::dvec2 uv);
+
+struct MuscleOverlayOptions {
+  float markerPixels = 5.0f;
+  int zoneSegments = 48;
+  float zoneWidthPixels = 1.5f;
+};
+void addMuscleAttachments(const MaskMesh& rest, const std::vector<glm::vec3>& positions,
+                          const WrinkleMask& mask, RenderScene& scene,
+                          const MuscleOverlayOptions& options = {});
+
+struct ForceOverlayOptions {
+  int stride = 6;  // every stride-th sprung grid column and row
+  // Length of an arrow at the 90th percentile of the drawn forces (the longest are capped at
+  // 1.5 times this, so a peak does not shrink every other arrow to a dot).
+  float arrowMillimetres = 8.0f;
+  float minimumFraction = 0.05f;  // shorter arrows (of arrowMillimetres) are left out
+  glm::vec3 color{1.0f, 0.45f, 0.1f};
+  float widthPixels = 2.0f;
+};
+struct ForceOverlaySummary {
+  size_t arrows = 0;
+  double maxForce = 0.0;  // g mm/s^2, the largest drawn force before scaling
+};
+ForceOverlaySummary addForceArrows(const MaskMesh& rest, const std::vector<glm::vec3>& positions,
+                                   const std::vector<glm::vec3>& forces, RenderScene& scene,
+                                   const ForceOverlayOptions& options = {});
+
+struct CylinderOverlayOptions {
+  int rings = 7;
+  int rulings = 24;
+  int ringSegments = 64;
+  glm::vec3 color{0.35f, 0.85f, 1.0f};
+  float widthPixels = 1.2f;
+};
+// Rings span the points' extent along the axis.
+void addCylinderWire(const Cylinder& cylinder, const std::vector<glm::vec3>& points,
+                     RenderScene& scene, const CylinderOverlayOptions& options = {});
+
+// The viewer's editing state (not part of the document: the selection and a drag in progress).
+struct MaskEditorState {
+  bool editing = false;          // clicks pick control points, left drags on one move it
+  int pointI = -1, pointJ = -1;  // the selected control point, -1: none
+  bool dragging = false;
+  glm::dvec3 dragStart{0.0}, dragPosition{0.0};
+  glm::vec2 dragPixel{0.0f};
+  uint64_t builtMaskRevision = 0;  // the mask revision the rig was built from
+  std::optional<CylinderFitSummary> cylinder;
+  uint64_t cylinderRevision = ~uint64_t(0);
+  std::string cylinderError;
+  // Panel fields.
+  char renameBuffer[128] = {};
+  int renameFor = -1;
+  char newId[128] = "new_wrinkle";
+  int newAxis = 1;  // 0 u, 1 v
+  int newLine = 1, newFrom = 1, newTo = 4;
+  int newKind = 0;  // 0 symmetric, 1 asymmetric
+  int knotAxis = 1;
+  double knotAt = 1.5;
+  double emphasisEdit = 1.0;
+  bool emphasisActive = false;
+};
+
+}  // namespace mimic

@@ -1,0 +1,606 @@
+// The viewer's mask editor: picking and dragging maths, overlay geometry, mask edits through the
+// document's one history (undo bit for bit, channels following renames and deletions, saving
+// beside the scene), and the editor driven through the offscreen viewer as a user drives it.
+#include "mimic/viewer/viewer_mask.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "mimic/mask/mask_io.h"
+#include "mimic/render/png_io.h"
+#include "mimic/viewer/viewer_document.h"
+#include "mimic/viewer/viewer_host.h"
+#include "mimic/viewer/viewer_script.h"
+
+namespace mimic {
+namespace {
+
+std::filesystem::path tempDir() {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("viewer_mask_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Camera frontCamera() {
+  Camera c;
+  c.eye = {0.0f, 0.0f, 500.0f};
+  c.target = {0.0f, 0.0f, 0.0f};
+  c.fovYDegrees = 30.0f;
+  return c;
+}
+
+int wrinkleIndex(const WrinkleMask& mask, const std::string& id) {
+  for (size_t i = 0; i < mask.wrinkles.size(); ++i)
+    if (mask.wrinkles[i].id == id) return int(i);
+  return -1;
+}
+
+// --- Pure functions ---
+
+TEST(MaskPicking, NearestLineOrHandleWithinTheRadius) {
+  const Camera cam = frontCamera();
+  const int w = 400, h = 300;
+  // Two horizontal lines 40 mm apart, the upper at y = 20.
+  const std::vector<std::vector<glm::vec3>> lines = {{{-50, 20, 0}, {50, 20, 0}},
+                                                     {{-50, -20, 0}, {50, -20, 0}}};
+  const glm::vec3 upper = *projectToPixel(cam, w, h, {10, 20, 0});
+  // Between the line's vertices: the distance is to the segment, not to its ends.
+  MaskPick p = pickMaskElement(cam, w, h, glm::vec2(upper) + glm::vec2(0, 4), lines, {}, 10);
+  EXPECT_EQ(p.kind, MaskPick::Kind::Wrinkle);
+  EXPECT_EQ(p.wrinkle, 0);
+  EXPECT_NEAR(p.distancePixels, 4.0f, 0.01f);
+  const glm::vec3 lower = *projectToPixel(cam, w, h, {0, -20, 0});
+  EXPECT_EQ(pickMaskElement(cam, w, h, glm::vec2(lower) - glm::vec2(0, 3), lines, {}, 10).wrinkle,
+            1);
+  // Too far from both.
+  const glm::vec3 middle = *projectToPixel(cam, w, h, {0, 0, 0});
+  EXPECT_EQ(pickMaskElement(cam, w, h, glm::vec2(middle), lines, {}, 10).kind,
+            MaskPick::Kind::None);
+  // A handle within the radius wins over a nearer line.
+  const std::vector<ControlHandle> handles = {{3, 7, {10, 24, 0}}, {4, 7, {30, 24, 0}}};
+  const glm::vec3 handle = *projectToPixel(cam, w, h, {10, 24, 0});
+  p = pickMaskElement(cam, w, h, glm::vec2(upper), lines, handles, 10);
+  ASSERT_LT(glm::length(glm::vec2(handle) - glm::vec2(upper)), 10.0f);
+  EXPECT_EQ(p.kind, MaskPick::Kind::ControlPoint);
+  EXPECT_EQ(p.i, 3);
+  EXPECT_EQ(p.j, 7);
+  // A line behind the eye is not pickable.
+  const std::vector<std::vector<glm::vec3>> behind = {{{-50, 0, 600}, {50, 0, 600}}};
+  EXPECT_EQ(pickMaskElement(cam, w, h, glm::vec2(middle), behind, {}, 10).kind,
+            MaskPick::Kind::None);
+}
+
+TEST(MaskPicking, DragInTheViewPlaneFollowsTheCursorAndKeepsDepth) {
+  Camera cam = frontCamera();
+  cam.eye = {120.0f, 80.0f, 400.0f};  // an oblique view
+  const int w = 640, h = 480;
+  const glm::dvec3 start(12.0, -7.0, 30.0);
+  const glm::vec2 from = glm::vec2(*projectToPixel(cam, w, h, glm::vec3(start)));
+  const glm::vec2 to = from + glm::vec2(37.0f, -22.0f);
+  const glm::dvec3 moved = dragInViewPlane(cam, w, h, start, from, to);
+  const glm::vec3 landed = *projectToPixel(cam, w, h, glm::vec3(moved));
+  EXPECT_NEAR(landed.x, to.x, 0.02);
+  EXPECT_NEAR(landed.y, to.y, 0.02);
+  const glm::dvec3 forward = glm::normalize(glm::dvec3(cam.target - cam.eye));
+  EXPECT_NEAR(glm::dot(moved - start, forward), 0.0, 1e-9) << "in the view plane";
+  EXPECT_EQ(dragInViewPlane(cam, w, h, start, from, from), start);
+}
+
+TEST(MaskRegion, AWrinklesHandlesCoverItsRunAndLine) {
+  const WrinkleMask& mask = referenceMask();
+  const int f = wrinkleIndex(mask, "forehead_1");
+  ASSERT_GE(f, 0);
+  const Wrinkle& w = mask.wrinkles[size_t(f)];
+  ASSERT_EQ(w.axis, IsoAxis::V);
+  const std::vector<ControlHandle> region = controlRegionOfWrinkle(mask, f);
+  EXPECT_EQ(region.size(), size_t(w.to + 2 - w.from + 1) * 3u);
+  for (const ControlHandle& h : region) {
+    EXPECT_GE(h.i, w.from);
+    EXPECT_LE(h.i, w.to + 2);
+    EXPECT_GE(h.j, w.line);
+    EXPECT_LE(h.j, w.line + 2);
+    const glm::vec3 grid(mask.grid.at(h.i, h.j));
+    EXPECT_EQ(h.position, grid);
+  }
+  // Moving a control point outside the region leaves the isoline as it was; inside, it moves.
+  WrinkleMask edited = mask;
+  edited.grid.at(w.from, w.line + 4) += glm::dvec3(0, 10, 0);
+  EXPECT_EQ(wrinklePolyline(edited, w), wrinklePolyline(mask, w));
+  edited = mask;
+  edited.grid.at(w.from + 3, w.line + 1) += glm::dvec3(0, 10, 0);
+  EXPECT_NE(wrinklePolyline(edited, w), wrinklePolyline(mask, w));
+  EXPECT_TRUE(controlRegionOfWrinkle(mask, 999).empty());
+  EXPECT_EQ(controlRegionAround(mask, 0, 0).size(), 9u) << "clamped at the corner";
+  EXPECT_EQ(controlRegionAround(mask, 10, 10).size(), 25u);
+  EXPECT_TRUE(controlRegionAround(mask, -1, 3).empty());
+}
+
+TEST(MaskOverlays, SurfaceAtUvIsExactAtSamplesAndBilinearBetween) {
+  Expected<MaskMesh> rest = tessellateMask(referenceMask());
+  ASSERT_TRUE(rest.ok());
+  const std::vector<glm::vec3>& p = rest->mesh.positions;
+  const int c = 7, r = 11;
+  EXPECT_EQ(surfaceAtUv(*rest, p, {rest->uSamples[c], rest->vSamples[r]}), p[rest->vertex(c, r)]);
+  const glm::dvec2 mid(0.5 * (rest->uSamples[c] + rest->uSamples[c + 1]), rest->vSamples[r]);
+  const glm::vec3 expected = 0.5f * (p[rest->vertex(c, r)] + p[rest->vertex(c + 1, r)]);
+  EXPECT_LT(glm::length(surfaceAtUv(*rest, p, mid) - expected), 1e-4f);
+  // Outside the domain: clamped to the border.
+  EXPECT_EQ(surfaceAtUv(*rest, p, {-5.0, -5.0}), p[rest->vertex(0, 0)]);
+}
+
+TEST(MaskOverlays, ForceArrowsPointAlongTheForces) {
+  Expected<MaskMesh> rest = tessellateMask(referenceMask());
+  ASSERT_TRUE(rest.ok());
+  const std::vector<glm::vec3>& p = rest->mesh.positions;
+  std::vector<glm::vec3> forces(p.size(), glm::vec3(0.0f));
+  RenderScene none;
+  EXPECT_EQ(addForceArrows(*rest, p, forces, none).arrows, 0u);
+  EXPECT_TRUE(none.lines.empty());
+  // One strong node and a field of equal weaker ones: the peak is capped, the rest read.
+  ForceOverlayOptions o;
+  o.stride = 4;
+  for (int r = 0; r < rest->rows; r += o.stride)
+    for (int c = 0; c < rest->columns; c += o.stride) forces[rest->vertex(c, r)] = {0, 2, 0};
+  forces[rest->vertex(0, 0)] = {0, 0, 500};
+  RenderScene scene;
+  const ForceOverlaySummary s = addForceArrows(*rest, p, forces, scene, o);
+  const size_t nodes = size_t((rest->rows + o.stride - 1) / o.stride) *
+                       size_t((rest->columns + o.stride - 1) / o.stride);
+  EXPECT_EQ(s.arrows, nodes);
+  EXPECT_FLOAT_EQ(float(s.maxForce), 500.0f);
+  ASSERT_EQ(scene.lines.size(), 2 * nodes) << "a shaft and a head each";
+  float longest = 0.0f;
+  for (size_t k = 0; k < scene.lines.size(); k += 2) {
+    const glm::vec3 shaft = scene.lines[k].points[1] - scene.lines[k].points[0];
+    longest = std::max(longest, glm::length(shaft));
+    if (scene.lines[k].points[0] == p[rest->vertex(0, 0)]) continue;
+    EXPECT_NEAR(shaft.y, o.arrowMillimetres, 1e-3) << "the 90th percentile gets the full length";
+    EXPECT_NEAR(shaft.x, 0.0f, 1e-4);
+  }
+  EXPECT_NEAR(longest, 1.5f * o.arrowMillimetres, 1e-3) << "the peak is capped";
+}
+
+TEST(MaskOverlays, CylinderWireLiesOnTheCylinder) {
+  Cylinder c;
+  c.origin = {1, 2, -60};
+  c.axis = {0, 2, 0.2};
+  c.radius = 80;
+  const std::vector<glm::vec3> points = {{0, -50, 10}, {0, 70, 10}, {20, 0, 15}};
+  RenderScene scene;
+  CylinderOverlayOptions o;
+  addCylinderWire(c, points, scene, o);
+  ASSERT_EQ(scene.lines.size(), size_t(o.rings + o.rulings + 1));
+  const glm::dvec3 a = glm::normalize(c.axis);
+  double lo = 1e9, hi = -1e9;
+  for (size_t k = 0; k + 1 < scene.lines.size(); ++k)
+    for (const glm::vec3& q : scene.lines[k].points) {
+      const glm::dvec3 d = glm::dvec3(q) - c.origin;
+      const double t = glm::dot(d, a);
+      EXPECT_NEAR(glm::length(d - t * a), c.radius, 1e-3);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  // The rings span the points' extent along the axis.
+  double plo = 1e9, phi = -1e9;
+  for (const glm::vec3& q : points) {
+    plo = std::min(plo, glm::dot(glm::dvec3(q) - c.origin, a));
+    phi = std::max(phi, glm::dot(glm::dvec3(q) - c.origin, a));
+  }
+  EXPECT_NEAR(lo, plo, 1e-3);
+  EXPECT_NEAR(hi, phi, 1e-3);
+}
+
+TEST(MaskOverlays, AttachmentsHaveAMarkerPerEndAndAZoneOutline) {
+  const WrinkleMask& mask = referenceMask();
+  Expected<MaskMesh> rest = tessellateMask(mask);
+  ASSERT_TRUE(rest.ok());
+  RenderScene scene;
+  addMuscleAttachments(*rest, rest->mesh.positions, mask, scene);
+  size_t fields = 0, ends = 0;
+  for (const FacialAction& a : mask.actions)
+    for (const ForceField& f : a.fields) {
+      ++fields;
+      ends += f.type == ForceType::Linear || f.type == ForceType::Sheet ||
+              f.type == ForceType::Jaw || f.type == ForceType::Line;
+    }
+  EXPECT_EQ(scene.markers.size(), fields + ends);
+  const size_t zones = size_t(std::count_if(scene.lines.begin(), scene.lines.end(),
+                                            [](const Polyline& l) { return l.closed; }));
+  EXPECT_EQ(zones, fields);
+  // Every marker lies on the face (a tessellated surface point, within the face's box).
+  const Aabb box = boundingBox(rest->mesh.positions);
+  for (const Marker& m : scene.markers) {
+    EXPECT_GE(m.position.x, box.min.x - 1e-3f);
+    EXPECT_LE(m.position.x, box.max.x + 1e-3f);
+  }
+}
+
+// --- The document: mask edits in the one history ---
+
+ViewerDocument makeDocument(std::filesystem::path path = {}) {
+  Expected<ViewerDocument> doc = ViewerDocument::create(Scene{}, referenceMask(), std::move(path));
+  EXPECT_TRUE(doc.ok()) << (doc.ok() ? "" : doc.error().message);
+  return std::move(*doc);
+}
+
+TEST(ViewerDocumentMask, EveryEditUndoesBitForBit) {
+  ViewerDocument doc = makeDocument();
+  const std::string original = serializeMask(doc.mask());
+  const Pose pose = doc.pose();
+  const uint64_t revision = doc.maskRevision();
+  Wrinkle added;
+  added.id = "chin_crease";
+  added.axis = IsoAxis::V;
+  added.line = 3;
+  added.from = 15;
+  added.to = 20;
+  ASSERT_TRUE(doc.editMask(moveControlPoint(20, 30, {1.5, 42.25, 90.125})).ok());
+  EXPECT_NE(doc.maskRevision(), revision);
+  EXPECT_TRUE(doc.maskEdited());
+  EXPECT_TRUE(doc.isDirty());
+  ASSERT_TRUE(doc.editMask(insertKnotLine(IsoAxis::V, 20.5)).ok());
+  EXPECT_EQ(doc.mask().grid.nv, referenceMask().grid.nv + 1);
+  ASSERT_TRUE(doc.editMask(renameWrinkle("forehead_1", "brow_top")).ok());
+  ASSERT_TRUE(doc.editMask(setWrinkleEmphasis("forehead_2", 2.5)).ok());
+  ASSERT_TRUE(doc.editMask(deleteWrinkle("forehead_3")).ok());
+  ASSERT_TRUE(doc.editMask(addWrinkle(added)).ok());
+  const std::string edited = serializeMask(doc.mask());
+  ASSERT_EQ(doc.pose().emphasis.size(), doc.mask().wrinkles.size());
+  EXPECT_EQ(doc.pose().emphasis[size_t(wrinkleIndex(doc.mask(), "forehead_2"))], 2.5)
+      << "the unkeyed pose follows the mask's new emphasis";
+  for (int k = 0; k < 6; ++k) ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(serializeMask(doc.mask()), original);
+  EXPECT_EQ(doc.pose(), pose);
+  EXPECT_FALSE(doc.maskEdited());
+  EXPECT_FALSE(doc.isDirty()) << "undoing back to the saved mask clears the flag";
+  for (int k = 0; k < 6; ++k) ASSERT_TRUE(doc.redo());
+  EXPECT_EQ(serializeMask(doc.mask()), edited);
+}
+
+TEST(ViewerDocumentMask, MaskAndSliderEditsInterleaveInOneHistory) {
+  ViewerDocument doc = makeDocument();
+  const std::string original = serializeMask(doc.mask());
+  ASSERT_TRUE(doc.setAmplitude("jaw_open", 0.5).ok());
+  ASSERT_TRUE(doc.editMask(renameWrinkle("forehead_1", "brow")).ok());
+  ASSERT_TRUE(doc.setAmplitude("jaw_open", 0.9).ok());
+  const std::vector<std::string> actions = doc.mask().actionIds();
+  const size_t jaw =
+      size_t(std::find(actions.begin(), actions.end(), "jaw_open") - actions.begin());
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.pose().amplitudes[jaw], 0.5);
+  EXPECT_NE(doc.mask().findWrinkle("brow"), nullptr);
+  EXPECT_EQ(doc.undoLabel(), "Rename wrinkle forehead_1");
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(serializeMask(doc.mask()), original);
+  EXPECT_EQ(doc.pose().amplitudes[jaw], 0.5);
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.pose().amplitudes[jaw], 0.0);
+}
+
+TEST(ViewerDocumentMask, ChannelsFollowRenamesAndDeletions) {
+  ViewerDocument doc = makeDocument();
+  const ChannelTarget f1{ChannelKind::Emphasis, "forehead_1"};
+  ASSERT_TRUE(doc.insertKey(f1, 0.0, 2.0).ok());
+  ASSERT_TRUE(doc.editMask(renameWrinkle("forehead_1", "brow")).ok());
+  EXPECT_EQ(doc.scene().findChannel(f1), nullptr);
+  ASSERT_NE(doc.scene().findChannel({ChannelKind::Emphasis, "brow"}), nullptr);
+  EXPECT_EQ(doc.pose().emphasis[size_t(wrinkleIndex(doc.mask(), "brow"))], 2.0);
+  ASSERT_TRUE(doc.editMask(deleteWrinkle("brow")).ok());
+  EXPECT_TRUE(doc.scene().channels.empty());
+  EXPECT_EQ(doc.pose().emphasis.size(), doc.mask().wrinkles.size());
+  // The scene stays valid for its mask at every step.
+  EXPECT_TRUE(
+      validateSceneTargets(doc.scene(), doc.mask().actionIds(), doc.mask().wrinkleIds(), "s").ok());
+  ASSERT_TRUE(doc.undo());
+  ASSERT_TRUE(doc.undo());
+  ASSERT_NE(doc.scene().findChannel(f1), nullptr);
+  EXPECT_EQ(doc.pose().emphasis[size_t(wrinkleIndex(doc.mask(), "forehead_1"))], 2.0);
+}
+
+TEST(ViewerDocumentMask, RefusedEditsChangeNothing) {
+  ViewerDocument doc = makeDocument();
+  const std::string original = serializeMask(doc.mask());
+  const uint64_t revision = doc.maskRevision();
+  EXPECT_FALSE(doc.editMask(renameWrinkle("no_such", "x")).ok());
+  EXPECT_FALSE(doc.editMask(renameWrinkle("forehead_1", "forehead_2")).ok());
+  EXPECT_FALSE(doc.editMask(deleteWrinkle("no_such")).ok());
+  EXPECT_FALSE(doc.editMask(moveControlPoint(99, 0, {0, 0, 0})).ok());
+  EXPECT_FALSE(doc.editMask(setWrinkleEmphasis("forehead_1", 11.0)).ok());
+  Wrinkle outside;
+  outside.id = "off_the_grid";
+  outside.line = 500;
+  const Status st = doc.editMask(addWrinkle(outside));
+  EXPECT_FALSE(st.ok());
+  EXPECT_FALSE(doc.editMask(insertKnotLine(IsoAxis::U, 3.0)).ok()) << "a knot is already there";
+  EXPECT_EQ(serializeMask(doc.mask()), original);
+  EXPECT_EQ(doc.maskRevision(), revision);
+  EXPECT_FALSE(doc.canUndo());
+}
+
+TEST(ViewerDocumentMask, AnEditedMaskIsSavedBesideTheSceneAndReloadsIdentically) {
+  const std::filesystem::path dir = tempDir() / "save";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path scene = dir / "edited.mimic";
+  ViewerDocument doc = makeDocument(scene);
+  // Unedited: the scene keeps naming the built-in mask and no mask file is written.
+  ASSERT_TRUE(doc.save().ok());
+  EXPECT_FALSE(std::filesystem::exists(dir / "edited.mask.json"));
+  EXPECT_TRUE(doc.scene().face.mask.empty());
+  ASSERT_TRUE(doc.editMask(renameWrinkle("forehead_1", "brow")).ok());
+  ASSERT_TRUE(doc.editMask(deleteWrinkle("forehead_4")).ok());
+  ASSERT_TRUE(doc.editMask(setWrinkleEmphasis("forehead_2", 1.75)).ok());
+  ASSERT_TRUE(doc.editMask(moveControlPoint(12, 30, {-40.125, 55.5, 70.0625})).ok());
+  ASSERT_TRUE(doc.isDirty());
+  ASSERT_TRUE(doc.save().ok());
+  EXPECT_FALSE(doc.isDirty());
+  const std::filesystem::path maskFile = dir / "edited.mask.json";
+  ASSERT_TRUE(std::filesystem::exists(maskFile));
+  EXPECT_TRUE(std::filesystem::equivalent(doc.scene().face.mask, maskFile));
+  Expected<ViewerDocument> back = ViewerDocument::open(scene);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(serializeMask(back->mask()), serializeMask(doc.mask()));
+  EXPECT_EQ(back->mask().grid.at(12, 30), glm::dvec3(-40.125, 55.5, 70.0625));
+  EXPECT_EQ(back->mask().findWrinkle("brow")->emphasis, referenceMask().wrinkles[0].emphasis);
+  EXPECT_EQ(back->mask().findWrinkle("forehead_2")->emphasis, 1.75);
+  EXPECT_EQ(back->mask().findWrinkle("forehead_4"), nullptr);
+  EXPECT_FALSE(back->isDirty());
+  // A second edit overwrites the scene's own mask file.
+  ASSERT_TRUE(doc.editMask(renameWrinkle("brow", "brow_2")).ok());
+  ASSERT_TRUE(doc.save().ok());
+  EXPECT_NE(readText(maskFile).find("brow_2"), std::string::npos);
+  // The built-in reference mask is untouched.
+  EXPECT_NE(referenceMask().findWrinkle("forehead_1"), nullptr);
+}
+
+TEST(ViewerDocumentMask, SavingNeverOverwritesAnotherMaskFile) {
+  const std::filesystem::path dir = tempDir() / "foreign";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path foreign = dir / "shot.mask.json";
+  std::ofstream(foreign) << "someone else's file";
+  ViewerDocument doc = makeDocument(dir / "shot.mimic");
+  ASSERT_TRUE(doc.editMask(deleteWrinkle("forehead_4")).ok());
+  const Status st = doc.save();
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find(foreign.string()), std::string::npos) << st.error().message;
+  EXPECT_EQ(readText(foreign), "someone else's file");
+  EXPECT_FALSE(std::filesystem::exists(dir / "shot.mimic"));
+  EXPECT_TRUE(doc.scene().face.mask.empty()) << "the scene still names the built-in mask";
+  // Save as another name works.
+  ASSERT_TRUE(doc.saveAs(dir / "take2.mimic").ok());
+  EXPECT_TRUE(std::filesystem::exists(dir / "take2.mask.json"));
+}
+
+// --- The editor in the offscreen viewer ---
+
+constexpr int kWidth = 900, kHeight = 640;
+
+class MaskEditorViewer : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    Expected<ViewerDocument> doc =
+        ViewerDocument::create(Scene{}, referenceMask(), tempDir() / "viewer.mimic");
+    ASSERT_TRUE(doc.ok());
+    ViewerOptions options;
+    options.samples = 1;
+    Expected<std::unique_ptr<OffscreenViewer>> host =
+        OffscreenViewer::create(std::move(*doc), kWidth, kHeight, options);
+    if (!host) {
+      skipReason_ = host.error().message;
+      return;
+    }
+    host_ = std::move(*host).release();
+  }
+  static void TearDownTestSuite() {
+    delete host_;
+    host_ = nullptr;
+    std::filesystem::remove_all(tempDir());
+  }
+  void SetUp() override {
+    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+    original_ = serializeMask(referenceMask());
+  }
+  ScriptSummary run(const std::string& text) {
+    Expected<Script> script = parseScript(text, "test.script");
+    EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
+    if (!script) return {false, true, script.error().message};
+    return runScript(*script, *host_);
+  }
+  Viewer& viewer() { return host_->viewer(); }
+  // Window pixel of a world point in the viewport.
+  glm::vec2 windowPixel(const glm::vec3& world) {
+    const ViewerLayout& l = viewer().layout();
+    const std::optional<glm::vec3> p =
+        projectToPixel(viewer().viewportCamera(), l.viewportWidth, l.viewportHeight, world);
+    EXPECT_TRUE(p.has_value());
+    return p ? glm::vec2(p->x + float(l.viewportX), p->y + float(l.viewportY)) : glm::vec2(-1);
+  }
+  std::string at(glm::vec2 p) { return std::to_string(p.x) + " " + std::to_string(p.y); }
+
+  static OffscreenViewer* host_;
+  static std::string skipReason_;
+  std::string original_;
+};
+OffscreenViewer* MaskEditorViewer::host_ = nullptr;
+std::string MaskEditorViewer::skipReason_;
+
+TEST_F(MaskEditorViewer, AClickSelectsTheWrinkleOrControlPointUnderIt) {
+  ASSERT_TRUE(run("overlay timings off\nframes 1").ok);
+  // The viewer's rig tessellates with the default options.
+  Expected<MaskMesh> rest = tessellateMask(referenceMask());
+  ASSERT_TRUE(rest.ok());
+  const WrinkleVertices* f2 = rest->findWrinkle("forehead_2");
+  ASSERT_NE(f2, nullptr);
+  const glm::vec3 onLine =
+      viewer().displayedMesh().positions[f2->vertices[f2->vertices.size() / 3]];
+  ASSERT_TRUE(run("click " + at(windowPixel(onLine) + glm::vec2(0, 2))).ok);
+  EXPECT_EQ(viewer().selectedWrinkle(), wrinkleIndex(referenceMask(), "forehead_2"));
+  // Editing: the selected wrinkle's control points are handles, and a click picks one.
+  const glm::vec3 handle(referenceMask().grid.at(20, 32));
+  ASSERT_TRUE(run("mask-edit on\nclick " + at(windowPixel(handle) + glm::vec2(1, 1))).ok);
+  EXPECT_EQ(viewer().maskEditor().pointI, 20);
+  EXPECT_EQ(viewer().maskEditor().pointJ, 32);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), original_) << "a click edits nothing";
+  EXPECT_FALSE(viewer().document().canUndo());
+  ASSERT_TRUE(run("mask-edit off\nselect none").ok);
+}
+
+TEST_F(MaskEditorViewer, DraggingAControlPointMovesTheMaskAndTheFace) {
+  ASSERT_TRUE(run("overlay timings off\nsettle\nframes 1").ok);
+  const std::vector<glm::vec3> before = viewer().displayedMesh().positions;
+  const int i = 22, j = 30;  // on the forehead, between the lines of forehead_1 and _2
+  const glm::dvec3 start = referenceMask().grid.at(i, j);
+  const glm::vec2 from = windowPixel(glm::vec3(start));
+  const glm::vec2 to = from + glm::vec2(0.0f, -24.0f);
+  // A real drag through ImGui: press on the handle, move, release.
+  ASSERT_TRUE(run("mask-edit on\nselect-point " + std::to_string(i) + " " + std::to_string(j) +
+                  "\ndrag " + at(from) + " " + at(to) + "\nframes 1")
+                  .ok);
+  const glm::dvec3 moved = viewer().document().mask().grid.at(i, j);
+  EXPECT_GT(moved.y - start.y, 3.0) << "dragged up on screen moves the point up";
+  const glm::vec2 landed = windowPixel(glm::vec3(moved));
+  EXPECT_NEAR(landed.x, to.x, 0.5);
+  EXPECT_NEAR(landed.y, to.y, 0.5);
+  EXPECT_EQ(viewer().document().undoLabel(), "Move control point");
+  // The face was rebuilt from the edited mask: skin near the point moved, far skin did not.
+  const std::vector<glm::vec3>& after = viewer().displayedMesh().positions;
+  ASSERT_EQ(after.size(), before.size());
+  double nearMove = 0.0, farMove = 0.0;
+  for (size_t v = 0; v < after.size(); ++v) {
+    const double d = glm::length(glm::dvec3(before[v]) - start);
+    const double m = glm::length(after[v] - before[v]);
+    if (d < 6.0) nearMove = std::max(nearMove, m);
+    if (d > 80.0) farMove = std::max(farMove, m);
+  }
+  EXPECT_GT(nearMove, 2.0);
+  EXPECT_LT(farMove, 0.05);
+  // Undo restores the mask bit for bit, and the face with it.
+  ASSERT_TRUE(run("undo\nsettle\nframes 1").ok);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
+  double back = 0.0;
+  for (size_t v = 0; v < before.size(); ++v)
+    back = std::max(back, double(glm::length(viewer().displayedMesh().positions[v] - before[v])));
+  EXPECT_LT(back, 1e-4);
+  ASSERT_TRUE(run("mask-edit off").ok);
+}
+
+TEST_F(MaskEditorViewer, ScriptEditsSaveAndReload) {
+  const std::filesystem::path scene = tempDir() / "script_edits.mimic";
+  const ScriptSummary s =
+      run("move-point 20 30 0 4 -1.5\nrename-wrinkle forehead_1 brow\nmask-emphasis brow 2\n"
+          "delete-wrinkle forehead_4\nadd-wrinkle chin_crease v 3 15 20 asymmetric\n"
+          "insert-knot u 21.5\nframes 1\nsave " +
+          scene.string());
+  ASSERT_TRUE(s.ok) << s.message;
+  const WrinkleMask& m = viewer().document().mask();
+  EXPECT_EQ(m.grid.nu, referenceMask().grid.nu + 1);
+  EXPECT_EQ(m.findWrinkle("brow")->emphasis, 2.0);
+  EXPECT_EQ(m.findWrinkle("chin_crease")->kind, BulgeKind::Asymmetric);
+  EXPECT_EQ(viewer().displayedMesh().positions.size(), tessellateMask(m)->mesh.positions.size())
+      << "the face was rebuilt from the mask with its new knot line";
+  Expected<ViewerDocument> back = ViewerDocument::open(scene);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(serializeMask(back->mask()), serializeMask(m));
+  ASSERT_TRUE(run("undo\nundo\nundo\nundo\nundo\nundo\nframes 1").ok);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
+}
+
+// Mean absolute difference of two images over a rectangle.
+double meanDifference(const RgbaImage& a, const RgbaImage& b, int x0, int y0, int x1, int y1) {
+  double sum = 0.0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const size_t k = (size_t(y) * size_t(a.width) + size_t(x)) * 4 + c;
+        sum += std::abs(int(a.rgba[k]) - int(b.rgba[k]));
+      }
+  return sum / (3.0 * (x1 - x0) * (y1 - y0));
+}
+
+TEST_F(MaskEditorViewer, OverlaysChangeTheViewportOnly) {
+  const std::filesystem::path dir = tempDir();
+  ASSERT_TRUE(
+      run("overlay timings off\noverlay wrinkles off\noverlay points off\n"
+          "preset happiness_1\nsettle\nscreenshot " +
+          (dir / "plain.png").string() + "\noverlay muscles on\nscreenshot " +
+          (dir / "muscles.png").string() + "\noverlay muscles off\noverlay forces on\nscreenshot " +
+          (dir / "forces.png").string() + "\noverlay forces off\noverlay cylinder on\nscreenshot " +
+          (dir / "cylinder.png").string() + "\noverlay cylinder off\nmask-edit on\nscreenshot " +
+          (dir / "grid.png").string())
+          .ok);
+  Expected<RgbaImage> plain = readPng(dir / "plain.png");
+  ASSERT_TRUE(plain.ok());
+  const ViewerLayout& l = viewer().layout();
+  for (const char* name : {"muscles", "forces", "cylinder", "grid"}) {
+    Expected<RgbaImage> shot = readPng(dir / (std::string(name) + ".png"));
+    ASSERT_TRUE(shot.ok());
+    EXPECT_GT(meanDifference(*plain, *shot, l.viewportX, l.viewportY, l.viewportX + l.viewportWidth,
+                             l.viewportY + l.viewportHeight),
+              0.3)
+        << name << " draws in the viewport";
+    // The Actions panel (left) and the timeline do not change.
+    EXPECT_EQ(meanDifference(*plain, *shot, 0, l.viewportY + 40, int(l.leftWidth) - 12,
+                             l.viewportY + l.viewportHeight),
+              0.0)
+        << name;
+  }
+  ASSERT_TRUE(viewer().fittedCylinder().has_value());
+  const Cylinder& c = viewer().fittedCylinder()->cylinder;
+  EXPECT_GT(std::abs(c.axis.y), 0.8) << "a face's cylinder stands upright";
+  EXPECT_GT(c.radius, 40.0);
+  EXPECT_LT(c.radius, 200.0);
+  ASSERT_TRUE(run("mask-edit off\npreset neutral\nsettle\noverlay wrinkles on").ok);
+}
+
+TEST_F(MaskEditorViewer, BadMaskActionsNameTheLine) {
+  ScriptSummary s = run("frames 1\ndelete-wrinkle no_such_wrinkle");
+  EXPECT_FALSE(s.ok);
+  EXPECT_TRUE(s.badInput);
+  EXPECT_NE(s.message.find("test.script:2: delete-wrinkle: unknown wrinkle 'no_such_wrinkle'"),
+            std::string::npos)
+      << s.message;
+  s = run("select-point 45 3");
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("test.script:1: select-point: control point (45, 3) is outside the "
+                           "45x41 grid"),
+            std::string::npos)
+      << s.message;
+  s = run("move-point 0 -2 1 1 1");
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("outside the 45x41 grid"), std::string::npos) << s.message;
+  s = run("rename-wrinkle forehead_1 forehead_2");
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("already exists"), std::string::npos) << s.message;
+  s = run("add-wrinkle w v 900 1 2");
+  EXPECT_FALSE(s.ok);
+  EXPECT_TRUE(s.badInput);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
+  auto parseError = [](const std::string& text) {
+    Expected<Script> sc = parseScript(text, "p.script");
+    return sc.ok() ? std::string("(parsed)") : sc.error().message;
+  };
+  EXPECT_NE(parseError("add-wrinkle w x 1 2 3").find("p.script:1: add-wrinkle: the axis must be"),
+            std::string::npos);
+  EXPECT_NE(parseError("add-wrinkle w u 1 2 3 wavy").find("symmetric or asymmetric"),
+            std::string::npos);
+  EXPECT_NE(parseError("overlay muscle on").find("muscles"), std::string::npos);
+  EXPECT_NE(parseError("move-point 1 2 3").find("takes 5 argument(s)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mimic
