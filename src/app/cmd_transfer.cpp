@@ -16,9 +16,6 @@
 // distance of the transferred wrinkles to the face, the spring energy and the time taken.
 // Exit codes: 0 done; 1 bad data (unreadable mesh or landmarks, a landmark off the face, not a
 // face, ...): one line naming the file and the problem; 2 usage.
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -29,6 +26,7 @@
 #include "face_source.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/transfer/mask_transfer.h"
+#include "mimic/transfer/transfer_files.h"
 #include "mimic/util/atomic_file.h"
 
 namespace mimic::app {
@@ -43,27 +41,6 @@ struct Opts {
   std::string faceUnits = "mm";
   bool json = false;
 };
-
-// Files beside the scene: "shot.mimic" -> "shot.mask.json".
-fs::path besideScene(const fs::path& scene, const std::string& suffix) {
-  fs::path p = scene;
-  p.replace_extension();
-  p += suffix;
-  return p;
-}
-
-// "mm", "cm", "m" or a positive number of millimetres per unit.
-Expected<double> parseUnits(const std::string& s) {
-  if (s == "mm") return 1.0;
-  if (s == "cm") return 10.0;
-  if (s == "m") return 1000.0;
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || !(v > 0.0))
-    return Error{"--face-units: '" + s + "' is not mm, cm, m or a positive number of mm per unit"};
-  return v;
-}
 
 Json vec(const glm::dvec3& v) {
   return Json::array({v.x, v.y, v.z});
@@ -120,49 +97,12 @@ void printText(const fs::path& scene, const TransferReport& r) {
       r.firstPassIterations, r.correctionPasses, r.relaxation.reason.c_str());
 }
 
-// The sidecar state: the library's state plus the reference mask it was transferred from
-// (relative to the scene's directory; absent for the built-in one).
-Status saveState(const fs::path& path, const TransferState& state, const std::string& reference) {
-  Json j = Json::parse(serializeTransferState(state));
-  if (!reference.empty())
-    j["reference_mask"] = fs::absolute(reference).lexically_normal().lexically_relative(
-        fs::absolute(path).parent_path().lexically_normal());
-  return writeFileAtomically(path, j.dump() + "\n");
-}
-
-struct StoredState {
-  TransferState state;
-  std::string reference;  // as the process opens it; empty: the built-in mask
-};
-
-Expected<StoredState> loadState(const fs::path& path) {
-  Expected<std::string> text = readFile(path);
-  if (!text) return text.error();
-  Expected<TransferState> st = parseTransferState(*text, path.string());
-  if (!st) return st.error();
-  StoredState out{std::move(*st), {}};
-  const Json j = Json::parse(*text, nullptr, false);
-  if (j.is_object() && j.contains("reference_mask")) {
-    if (!j["reference_mask"].is_string())
-      return Error{path.string() + ": /reference_mask: must be a string"};
-    out.reference = (path.parent_path() / j["reference_mask"].get<std::string>()).string();
-  }
-  return out;
-}
-
 struct Inputs {
   WrinkleMask reference;
   std::string referencePath;  // empty: built-in
   TriMesh face;
   Landmarks landmarks;
-  SceneFace sceneFace;  // what the scene will name
 };
-
-Expected<TriMesh> readFace(const fs::path& path) {
-  MeshReadOptions ro;
-  ro.requireManifold = false;  // scans often have a few bad edges; the transfer does not care
-  return readMesh(path, ro);
-}
 
 // The report of a run: to --report (atomically), and as JSON or text on stdout.
 int emitReport(const Opts& o, const fs::path& scene, const TransferReport& rep,
@@ -180,41 +120,34 @@ int emitReport(const Opts& o, const fs::path& scene, const TransferReport& rep,
 
 int runNew(const Opts& o) {
   const fs::path out = o.out;
-  Expected<double> units = parseUnits(o.faceUnits);
+  Expected<double> units = parseLengthUnits(o.faceUnits, "--face-units");
   if (!units) return fail(kName, units.error().message, kExitUsage);
   Inputs in;
   Expected<WrinkleMask> ref = loadMaskOrDefault(o.mask);
   if (!ref) return fail(kName, ref.error().message);
   in.reference = std::move(*ref);
   in.referencePath = o.mask;
-  Expected<TriMesh> face = readFace(o.face);
+  Expected<TriMesh> face = readTransferFace(o.face, *units);
   if (!face) return fail(kName, face.error().message);
   in.face = std::move(*face);
-  in.sceneFace.mesh = fs::absolute(o.face);
-  if (*units != 1.0) {
-    for (glm::vec3& p : in.face.positions) p *= float(*units);
-    in.face.normals.clear();
-    in.sceneFace.mesh = fs::absolute(besideScene(out, ".face.ply"));
-  }
   Expected<Landmarks> lm = loadLandmarks(o.landmarks);
   if (!lm) return fail(kName, lm.error().message);
   in.landmarks = std::move(*lm);
-  in.sceneFace.landmarks = fs::absolute(o.landmarks);
-  in.sceneFace.mask = fs::absolute(besideScene(out, ".mask.json"));
 
   Expected<TransferResult> r = transferMask(in.reference, in.face, in.landmarks);
   if (!r) return fail(kName, r.error().message);
-  if (*units != 1.0)
-    if (Status st = writeMesh(in.sceneFace.mesh, in.face); !st)
-      return fail(kName, st.error().message);
-  if (Status st = saveMask(in.sceneFace.mask, r->mask); !st) return fail(kName, st.error().message);
-  if (Status st = saveState(besideScene(out, ".transfer.json"), r->state, in.referencePath); !st)
-    return fail(kName, st.error().message);
-  Scene scene;
-  scene.face = in.sceneFace;
-  if (Status st = saveScene(out, scene); !st) return fail(kName, st.error().message);
+  const StoredTransferState state{r->state, in.referencePath};
+  TransferSceneFiles files;
+  files.face = &in.face;
+  if (*units == 1.0) files.faceFile = o.face;  // otherwise S.face.ply, in mm
+  files.landmarks = &in.landmarks;
+  files.landmarksFile = o.landmarks;
+  files.mask = &r->mask;
+  files.state = &state;
+  Expected<SceneFace> written = writeTransferScene(out, Scene{}, files);
+  if (!written) return fail(kName, written.error().message);
 
-  return emitReport(o, out, r->report, in.sceneFace, in.face.vertexCount());
+  return emitReport(o, out, r->report, *written, in.face.vertexCount());
 }
 
 int runRerun(const Opts& o) {
@@ -226,11 +159,12 @@ int runRerun(const Opts& o) {
     return fail(kName, scenePath.string() +
                            ": /face: needs mask, mesh and landmarks (a scene written by mimic "
                            "transfer --out)");
-  Expected<StoredState> stored = loadState(besideScene(scenePath, ".transfer.json"));
+  Expected<StoredTransferState> stored =
+      loadTransferState(besideScene(scenePath, ".transfer.json"));
   if (!stored) return fail(kName, stored.error().message);
-  Expected<WrinkleMask> ref = loadMaskOrDefault(stored->reference);
+  Expected<WrinkleMask> ref = loadMaskOrDefault(stored->referenceMask.string());
   if (!ref) return fail(kName, ref.error().message);
-  Expected<TriMesh> face = readFace(sf.mesh);
+  Expected<TriMesh> face = readTransferFace(sf.mesh, 1.0);
   if (!face) return fail(kName, face.error().message);
   Expected<Landmarks> lm = loadLandmarks(sf.landmarks);
   if (!lm) return fail(kName, lm.error().message);
@@ -238,7 +172,8 @@ int runRerun(const Opts& o) {
   Expected<TransferResult> r = transferMask(*ref, *face, *lm, {}, &stored->state);
   if (!r) return fail(kName, r.error().message);
   if (Status st = saveMask(sf.mask, r->mask); !st) return fail(kName, st.error().message);
-  if (Status st = saveState(besideScene(scenePath, ".transfer.json"), r->state, stored->reference);
+  if (Status st = saveTransferState(besideScene(scenePath, ".transfer.json"),
+                                    {r->state, stored->referenceMask});
       !st)
     return fail(kName, st.error().message);
 
