@@ -13,6 +13,7 @@
 #include <imgui.h>
 #include <glm/geometric.hpp>
 
+#include "mimic/viewer/viewer_transfer.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -62,6 +63,7 @@ Expected<std::unique_ptr<Viewer>> Viewer::create(ViewerDocument document,
   std::unique_ptr<Viewer> v(new Viewer(std::move(document)));
   v->options_ = options;
   v->ui_ = std::make_unique<Ui>();
+  v->transfer_ = std::make_unique<TransferPanel>(*v);
   SceneRendererOptions ro;
   ro.samples = options.samples;
   ro.shaderDirectory = options.shaderDirectory;
@@ -147,7 +149,8 @@ void Viewer::report(const Status& st) {
 
 void Viewer::frameAll() {
   const float aspect = float(layout_.viewportWidth) / float(std::max(layout_.viewportHeight, 1));
-  camera_.frameAll(boundingBox(mesh_.positions), aspect > 0 ? aspect : 1.0f);
+  const Aabb box = transfer_->placing() ? viewBox() : boundingBox(mesh_.positions);
+  camera_.frameAll(box, aspect > 0 ? aspect : 1.0f);
 }
 
 void Viewer::selectWrinkle(int index) {
@@ -292,8 +295,8 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   }
   RenderScene scene;
   scene.mesh = &mesh_;
-  const float radius =
-      0.5f * glm::length(restBox_.size()) + glm::length(camera_.target - restBox_.center());
+  const Aabb box = viewBox();
+  const float radius = 0.5f * glm::length(box.size()) + glm::length(camera_.target - box.center());
   scene.camera = camera_.toCamera(radius);
   const SceneLights& lights = document_.scene().lights;
   scene.lights.key.direction = glm::vec3(lights.key.direction);
@@ -314,6 +317,7 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   if (overlays_.points)
     for (const PointVertex& p : rest.points)
       scene.markers.push_back({mesh_.positions[p.vertex], {1.0f, 0.85f, 0.1f}, 4.0f, false});
+  if (transfer_->placing()) transfer_->decorate(scene);
   FrameTarget viewport = target;
   viewport.x = target.x + layout_.viewportX;
   viewport.y = target.y + target.height - layout_.viewportY - layout_.viewportHeight;
@@ -391,7 +395,12 @@ void Viewer::handleViewportInput() {
         camera_.zoom(-d.y * 0.05f);
     }
     if (ImGui::IsMouseReleased(b)) {
-      if (!ui.dragMoved && b == ImGuiMouseButton_Left) pickWrinkle(m.x, m.y);
+      if (!ui.dragMoved && b == ImGuiMouseButton_Left) {
+        if (transfer_->placing())
+          transfer_->click({m.x, m.y});
+        else
+          pickWrinkle(m.x, m.y);
+      }
       ui.dragButton = -1;
     }
   }
@@ -405,7 +414,10 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   ImGui::NewFrame();
   layout_ = ViewerLayout::forWindow(target.width, target.height, ImGui::GetFrameHeight());
   drawMenu();
-  drawActionsPanel();
+  if (transfer_->isOpen())
+    transfer_->draw(0.0f, layout_.menuHeight, layout_.leftWidth, float(layout_.viewportHeight));
+  else
+    drawActionsPanel();
   drawFacePanel();
   drawTimelinePanel();
   drawStatusLine();

@@ -494,4 +494,34 @@ Status ViewerDocument::saveAs(const std::filesystem::path& path) {
   return {};
 }
 
+Status ViewerDocument::replaceFace(SceneFace face, WrinkleMask mask) {
+  if (Status st = validateMask(mask); !st) return withContext(st.error(), "mask");
+  if (mask.actions.empty()) return Error{"the new face's mask defines no facial actions"};
+  if (Status st = validateSceneTargets(scene_, mask.actionIds(), mask.wrinkleIds()); !st) return st;
+  const bool sameIds =
+      mask.actionIds() == mask_.actionIds() && mask.wrinkleIds() == mask_.wrinkleIds();
+  scene_.face = std::move(face);
+  mask_ = std::move(mask);
+  if (!sameIds) {
+    undo_.clear();
+    redo_.clear();
+    pose_ = defaultPose();
+    syncPoseToChannels();
+  }
+  poseChanged();
+  sceneChanged();
+  return {};
+}
+
+Expected<ViewerDocument> ViewerDocument::recover(const std::filesystem::path& autosave,
+                                                 const std::filesystem::path& path) {
+  Expected<ViewerDocument> doc = open(autosave);
+  if (!doc) return doc.error();
+  doc->path_ = path;
+  Expected<Scene> onDisk = loadScene(path);
+  // Dirty against the user's file; against an empty scene when it is gone or unreadable.
+  doc->saved_ = onDisk ? std::move(*onDisk) : Scene{};
+  return doc;
+}
+
 }  // namespace mimic

@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "mimic/viewer/viewer.h"
+#include "mimic/viewer/viewer_transfer.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -44,10 +45,8 @@ void Viewer::drawMenu() {
       if (document_.path().empty()) {
         ui.fileAction = Ui::FileAction::SaveAs;
         ui.openFileDialog = true;
-      } else if (Status st = document_.save(); !st) {
-        report(st);
       } else {
-        setStatus("saved " + document_.path().string(), false);
+        (void)saveScene();
       }
     }
     if (ImGui::MenuItem("Save as...")) {
@@ -55,14 +54,23 @@ void Viewer::drawMenu() {
       ui.openFileDialog = true;
     }
     ImGui::Separator();
+    if (ImGui::MenuItem("Transfer to a new face...", nullptr, transfer_->isOpen()))
+      transfer_->setOpen(!transfer_->isOpen());
+    ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) requestQuit();
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
     const std::string undo = "Undo " + document_.undoLabel();
     const std::string redo = "Redo " + document_.redoLabel();
-    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, document_.canUndo())) document_.undo();
-    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, document_.canRedo())) document_.redo();
+    if (transfer_->placing()) {
+      const TransferSession& ts = *transfer_->session();
+      if (ImGui::MenuItem("Undo placement", "Ctrl+Z", false, ts.canUndo())) Viewer::undo();
+      if (ImGui::MenuItem("Redo placement", "Ctrl+Shift+Z", false, ts.canRedo())) Viewer::redo();
+    } else {
+      if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, document_.canUndo())) Viewer::undo();
+      if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, document_.canRedo())) Viewer::redo();
+    }
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
@@ -248,13 +256,10 @@ void Viewer::drawPopups() {
                                         ImGuiInputTextFlags_EnterReturnsTrue);
     if (ImGui::Button("OK") || enter) {
       const std::filesystem::path path(ui.pathBuffer.data());
-      if (ui.fileAction == Ui::FileAction::Open) {
+      if (ui.fileAction == Ui::FileAction::Open)
         (void)openScene(path);
-      } else if (Status st = document_.saveAs(path); !st) {
-        report(st);
-      } else {
-        setStatus("saved " + path.string(), false);
-      }
+      else
+        (void)saveSceneAs(path);
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -273,9 +278,7 @@ void Viewer::drawPopups() {
       if (document_.path().empty()) {
         ui.fileAction = Ui::FileAction::SaveAs;
         ui.openFileDialog = true;
-      } else if (Status st = document_.save(); !st) {
-        report(st);
-      } else {
+      } else if (saveScene()) {
         quit_ = true;
       }
       ImGui::CloseCurrentPopup();
@@ -300,18 +303,16 @@ void Viewer::handleShortcuts() {
   }
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false)) {
     if (io.KeyShift)
-      document_.redo();
+      redo();
     else
-      document_.undo();
+      undo();
   }
   if (ImGui::IsKeyPressed('S', false)) {
     if (document_.path().empty()) {
       ui_->fileAction = Ui::FileAction::SaveAs;
       ui_->openFileDialog = true;
-    } else if (Status st = document_.save(); !st) {
-      report(st);
     } else {
-      setStatus("saved " + document_.path().string(), false);
+      (void)saveScene();
     }
   }
   if (ImGui::IsKeyPressed('O', false)) {

@@ -7,6 +7,7 @@
 
 #include "mimic/io/mesh_io.h"
 #include "mimic/util/atomic_file.h"
+#include "mimic/viewer/viewer_transfer.h"
 
 namespace mimic {
 
@@ -52,6 +53,21 @@ const std::vector<ActionSpec>& actionSpecs() {
        {"INDEX:i", "[INDEX]:i", "[INDEX]:i", "[INDEX]:i"},
        "select keys of the shown channel"},
       {"range", {"START:i", "END:i"}, "set the scene's frame range"},
+      {"transfer-panel", {"on|off:b"}, "open or close the transfer panel (File > Transfer)"},
+      {"face",
+       {"PATH:p", "[UNITS]:w"},
+       "transfer: load a face mesh (units mm, cm, m or mm per unit)"},
+      {"face-of-scene", {"PATH:p"}, "transfer: the face and points of a transferred scene"},
+      {"landmark",
+       {"ID:w", "X:n", "Y:n", "[Z]:n"},
+       "transfer: place a point where window pixel (X, Y) sees the face, or with Z on the "
+       "surface nearest (X, Y, Z) mm"},
+      {"remove-landmark", {"ID:w"}, "transfer: remove a placed point"},
+      {"landmarks",
+       {"load|save:w", "PATH:p"},
+       "transfer: load or save the points as landmarks JSON"},
+      {"placing", {"on|off:b"}, "transfer: clicks on the face place the selected point"},
+      {"transfer", {}, "transfer: run (after the first run: rerun from the last state)"},
       {"undo", {}, "undo the last edit"},
       {"redo", {}, "redo"},
       {"frames", {"N:i"}, "draw N frames, each advancing the skin by the frame time"},
@@ -183,6 +199,8 @@ Status checkLine(const std::vector<std::string>& words) {
   if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
+  if (words[0] == "landmarks" && words[1] != "load" && words[1] != "save")
+    return Error{"landmarks: '" + words[1] + "' must be load or save"};
   if ((words[0] == "frames" || words[0] == "play") && *parseInt(words[1]) < 0)
     return Error{words[0] + ": N must be >= 0"};
   return {};
@@ -364,12 +382,40 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return refused(viewer_.selectKeys(keys));
   }
   if (a == "range") return refused(doc.setFrameRange(integer(1), integer(2)));
+  TransferPanel& transfer = viewer_.transferPanel();
+  // Transfer actions behave as the panel does: an error goes to the status line (and the log)
+  // and the script carries on, so a test can check what the user would read.
+  auto toStatus = [&](const Status& st) -> std::optional<ActionError> {
+    if (!st) log("status: " + viewer_.status());
+    return std::nullopt;
+  };
+  if (a == "transfer-panel") {
+    transfer.setOpen(w[1] == "on");
+    return std::nullopt;
+  }
+  if (a == "face") return toStatus(transfer.loadFace(w[1], w.size() == 3 ? w[2] : "mm"));
+  if (a == "face-of-scene") return toStatus(transfer.loadScene(w[1]));
+  if (a == "landmark") {
+    if (!transfer.session()) return toStatus(transfer.placeNear(w[1], {}));
+    if (w.size() == 5) return toStatus(transfer.placeNear(w[1], {num(2), num(3), num(4)}));
+    // As a click: draw a frame first so the layout and camera are those on screen.
+    if (auto e = failed(drawFrame(0.0))) return e;
+    return toStatus(transfer.placeAtScreen(w[1], {float(num(2)), float(num(3))}));
+  }
+  if (a == "remove-landmark") return toStatus(transfer.removePoint(w[1]));
+  if (a == "landmarks")
+    return toStatus(w[1] == "load" ? transfer.loadLandmarks(w[2]) : transfer.saveLandmarks(w[2]));
+  if (a == "placing") {
+    transfer.setPlacing(w[1] == "on");
+    return std::nullopt;
+  }
+  if (a == "transfer") return toStatus(transfer.run());
   if (a == "undo") {
-    if (!doc.undo()) return ActionError{"nothing to undo"};
+    if (transfer.placing() ? !transfer.undo() : !doc.undo()) return ActionError{"nothing to undo"};
     return std::nullopt;
   }
   if (a == "redo") {
-    if (!doc.redo()) return ActionError{"nothing to redo"};
+    if (transfer.placing() ? !transfer.redo() : !doc.redo()) return ActionError{"nothing to redo"};
     return std::nullopt;
   }
   if (a == "frames") {
@@ -393,7 +439,7 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return std::nullopt;
   }
   if (a == "save") {
-    Status st = w.size() == 2 ? doc.saveAs(w[1]) : doc.save();
+    Status st = w.size() == 2 ? viewer_.saveSceneAs(w[1]) : viewer_.saveScene();
     if (!st) return failed(st);
     log("wrote " + doc.path().string());
     return std::nullopt;

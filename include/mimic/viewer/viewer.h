@@ -43,6 +43,8 @@
 
 namespace mimic {
 
+class TransferPanel;
+
 struct ViewerOptions {
   int samples = 4;                 // viewport multisampling
   double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
@@ -128,7 +130,14 @@ class Viewer {
   void requestQuit();
   bool shouldQuit() const { return quit_; }
 
+  // Saves the document (File > Save / Save as): the scene, and with a transfer not yet written
+  // its files too (viewer_transfer.h). The status line says what happened.
+  Status saveSceneAs(const std::filesystem::path& path);
+  Status saveScene();
+  TransferPanel& transferPanel() { return *transfer_; }
+
  private:
+  friend class TransferPanel;
   struct Ui;
   explicit Viewer(ViewerDocument document);
   Status rebuildFace();
@@ -150,6 +159,10 @@ class Viewer {
   void drawPopups();
   void handleShortcuts();
   void report(const Status& st);
+  // What the camera frames and clips to: the transfer panel's face while placing points.
+  Aabb viewBox() const;
+  void undo();
+  void redo();
 
   ViewerDocument document_;
   ViewerOptions options_;
@@ -180,6 +193,7 @@ class Viewer {
   int lastFrame_ = 0;
   uint64_t lastSlider_ = 0;
   std::unique_ptr<Ui> ui_;
+  std::unique_ptr<TransferPanel> transfer_;
   void* imgui_ = nullptr;  // ImGuiContext
 };
 

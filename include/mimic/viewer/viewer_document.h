@@ -120,6 +120,18 @@ class ViewerDocument {
   Status save();
   Status saveAs(const std::filesystem::path& path);
 
+  // Replaces the face (a transfer's result): the scene's face paths and the mask. The scene's
+  // channels must name ids of the new mask (else an Error and nothing changes). The pose keeps
+  // its values when the new mask has the same actions and wrinkles (a transferred mask does)
+  // and the undo history stays; otherwise both are reset. Not an undoable edit: the transfer
+  // panel's own history holds the point placements that made the mask.
+  Status replaceFace(SceneFace face, WrinkleMask mask);
+  // A document recovered from an autosave: the autosave's scene (and the mask it names), with
+  // `path` as its file and dirty against what `path` holds now (the user's file is never
+  // touched until saved).
+  static Expected<ViewerDocument> recover(const std::filesystem::path& autosave,
+                                          const std::filesystem::path& path);
+
  private:
   friend class ViewerEdit;
   friend class PoseEdit;
