@@ -10,6 +10,7 @@
 
 #include "mimic/mask/mask_edit.h"
 #include "mimic/viewer/viewer.h"
+#include "mimic/viewer/viewer_transfer.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -59,9 +60,9 @@ Status Viewer::moveControlPoint(int i, int j, const glm::dvec3& to) {
 }
 
 Camera Viewer::viewportCamera() const {
-  const float radius =
-      0.5f * glm::length(restBox_.size()) + glm::length(camera_.target - restBox_.center());
-  return camera_.toCamera(radius);
+  const Aabb box = viewBox();
+  return camera_.toCamera(0.5f * glm::length(box.size()) +
+                          glm::length(camera_.target - box.center()));
 }
 
 Status Viewer::dragControlPointTo(int i, int j, float x, float y) {
@@ -131,7 +132,8 @@ bool Viewer::handleMaskDrag(bool pressInside) {
       report(document_.editMask(mimic::moveControlPoint(me.pointI, me.pointJ, me.dragPosition)));
     return true;
   }
-  if (!me.editing || !pressInside || io.KeyShift || !ImGui::IsMouseClicked(ImGuiMouseButton_Left))
+  if (!me.editing || !pressInside || io.KeyShift || transfer_->placing() ||
+      !ImGui::IsMouseClicked(ImGuiMouseButton_Left))
     return false;
   const MaskPick pick = pickAt(mouse.x, mouse.y);
   if (pick.kind != MaskPick::Kind::ControlPoint) return false;
@@ -175,6 +177,7 @@ const std::optional<CylinderFitSummary>& Viewer::fittedCylinder() {
 }
 
 void Viewer::addMaskOverlays(RenderScene& scene) {
+  if (transfer_->placing()) return;  // the viewport shows the face being landmarked
   const MaskMesh& rest = rig_->restMesh();
   if (overlays_.muscles) addMuscleAttachments(rest, mesh_.positions, rig_->mask(), scene);
   if (overlays_.forces) {
