@@ -130,8 +130,7 @@ Status Viewer::openScene(const std::filesystem::path& path) {
     return st;
   }
   playing_ = false;
-  ui_->selectedChannel.reset();
-  ui_->selectedKeys.clear();
+  ui_->curveEditor = CurveEditor{};
   setStatus("opened " + path.string(), false);
   return {};
 }
@@ -155,25 +154,18 @@ void Viewer::selectWrinkle(int index) {
 }
 
 void Viewer::showChannel(const ChannelTarget& target) {
-  ui_->selectedChannel = target;
-  ui_->selectedKeys.clear();
+  ui_->curveEditor.show({target});
 }
 
 Status Viewer::selectKeys(const KeySelection& keys) {
-  const Channel* c =
-      ui_->selectedChannel ? document_.scene().findChannel(*ui_->selectedChannel) : nullptr;
-  if (!c) return Error{"no channel is shown in the curve editor"};
-  for (size_t k : keys)
-    if (k >= c->curve.keys.size())
-      return Error{toString(c->target) + " has no key " + std::to_string(k) + " (it has " +
-                   std::to_string(c->curve.keys.size()) + ")"};
-  ui_->selectedKeys = keys;
-  return {};
+  CurveEditor& e = ui_->curveEditor;
+  if (e.shown().empty()) return Error{"no channel is shown in the curve editor"};
+  return e.selectIndices(document_, e.shown().front(), keys, SelectMode::Replace);
 }
 
 void Viewer::setPlaying(bool playing) {
+  if (playing && !playing_) playClock_.start();
   playing_ = playing;
-  playClock_ = 0.0;
 }
 
 void Viewer::stepFrame(int delta) {
@@ -203,16 +195,25 @@ SettleSummary Viewer::settle() {
 void Viewer::advancePlayback(double elapsed) {
   if (!playing_) return;
   const Scene& s = document_.scene();
-  playClock_ += elapsed;
-  const double frameTime = 1.0 / s.fps;
-  while (playClock_ >= frameTime) {
-    playClock_ -= frameTime;
-    if (document_.frame() >= s.frameEnd && !loop_) {
-      playing_ = false;
-      return;
-    }
-    stepFrame(1);
+  const int frames = playClock_.advance(elapsed, s.fps);
+  stats_.playbackStep = frames;
+  stats_.playbackAdvanced = playClock_.advanced();
+  stats_.playbackShown = playClock_.shown();
+  if (frames == 0) return;
+  // One jump to where real time has got to; the frames in between are dropped.
+  const int f = document_.frame();
+  if (loop_) {
+    const int length = s.frameEnd - s.frameStart + 1;
+    const int from = std::clamp(f, s.frameStart, s.frameEnd) - s.frameStart;
+    document_.setFrame(s.frameStart + int((int64_t(from) + frames) % length));
+    return;
   }
+  if (f >= s.frameEnd) {
+    playing_ = false;
+    return;
+  }
+  document_.setFrame(std::min(s.frameEnd, f + frames));
+  if (document_.frame() >= s.frameEnd) playing_ = false;
 }
 
 void Viewer::simulate(double elapsed) {
@@ -395,12 +396,17 @@ void Viewer::handleViewportInput() {
       ui.dragButton = -1;
     }
   }
-  if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed('F', false)) frameAll();
+  // Over the curve editor, F frames its selected keys instead.
+  if (!io.WantCaptureKeyboard && !ui.curveEditorHovered && ImGui::IsKeyPressed('F', false))
+    frameAll();
 }
 
 Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   ImGui::SetCurrentContext(static_cast<ImGuiContext*>(imgui_));
   const Clock::time_point uiStart = Clock::now();
+  // Playback pressed in this frame's panels starts counting from the next frame: this frame's
+  // elapsed time passed before the press.
+  const bool wasPlaying = playing_;
   ImGui_ImplOpenGL3_NewFrame();
   ImGui::NewFrame();
   layout_ = ViewerLayout::forWindow(target.width, target.height, ImGui::GetFrameHeight());
@@ -414,7 +420,7 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   handleViewportInput();
   const double uiMs = millisecondsSince(uiStart);
 
-  advancePlayback(elapsedSeconds);
+  advancePlayback(wasPlaying ? elapsedSeconds : 0.0);
   if (document_.frame() != lastFrame_) {
     lastFrame_ = document_.frame();
     timelineMode_ = true;
@@ -428,13 +434,11 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
       setStatus(st.error().message, true);
       goLive();
     }
-    // Playback keeps real time when a frame is computed within its duration.
+    // Playback keeps real time; "behind" means this frame dropped frames to do so.
     if (elapsedSeconds > 0.0) {
       stats_.elapsed = elapsedSeconds;
-      const double frameTime = 1.0 / document_.scene().fps;
-      stats_.behind = playing_ && elapsedSeconds > 1.5 * frameTime;
-      stats_.realTimeRatio = 0.9 * stats_.realTimeRatio +
-                             0.1 * (playing_ ? std::min(1.0, frameTime / elapsedSeconds) : 1.0);
+      stats_.behind = playing_ && stats_.playbackStep > 1;
+      stats_.realTimeRatio = 1.0;
     }
   }
   if (!timelineMode_) {

@@ -438,6 +438,17 @@ Status ViewerDocument::setInterpolation(const ChannelTarget& target, KeySelectio
   return execute(curveEdit(target, mimic::setInterpolation(std::move(keys), mode)));
 }
 
+Status ViewerDocument::editCurves(const std::string& label, std::vector<CurveChange> changes) {
+  if (changes.empty()) return Error{label + ": nothing to edit"};
+  for (const CurveChange& c : changes)
+    if (Status st = validateTarget(c.target); !st) return st;
+  if (changes.size() == 1)
+    return execute(curveEdit(changes[0].target, std::move(changes[0].command)));
+  std::vector<std::unique_ptr<ViewerEdit>> edits;
+  for (CurveChange& c : changes) edits.push_back(curveEdit(c.target, std::move(c.command)));
+  return execute(std::make_unique<CompoundEdit>(label, std::move(edits)));
+}
+
 Status ViewerDocument::setFrameRange(int start, int end) {
   if (end < start)
     return Error{"frame range " + std::to_string(start) + "-" + std::to_string(end) +

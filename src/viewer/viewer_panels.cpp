@@ -224,9 +224,16 @@ void Viewer::drawTimingsOverlay() {
   ImGui::Text("normals    %6.1f ms", s.normalsMs);
   ImGui::Text("draw (GPU) %6.1f ms", s.drawMs);
   ImGui::Text("ui         %6.1f ms", s.uiMs);
-  if (s.behind || s.realTimeRatio < 0.98)
-    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "%s behind: %.0f%% of real time",
-                       timelineMode_ ? "playback" : "skin", 100.0 * s.realTimeRatio);
+  const int dropped = s.playbackAdvanced - s.playbackShown;
+  if (timelineMode_ && playing_ && dropped > 0)
+    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f),
+                       "playback in real time: %d of %d frames dropped", dropped,
+                       s.playbackAdvanced);
+  else if (timelineMode_ && playing_)
+    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "playback in real time, every frame shown");
+  else if (!timelineMode_ && (s.behind || s.realTimeRatio < 0.98))
+    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "skin behind: %.0f%% of real time",
+                       100.0 * s.realTimeRatio);
   else
     ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "real time");
   if (s.unstable) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.4f, 1.0f), "substep limit hit");

@@ -1,5 +1,6 @@
 #include "mimic/viewer/viewer_script.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
@@ -7,6 +8,7 @@
 
 #include "mimic/io/mesh_io.h"
 #include "mimic/util/atomic_file.h"
+#include "mimic/viewer/curve_editor.h"
 
 namespace mimic {
 
@@ -37,7 +39,9 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"frame-all", {}, "frame the face (the F key)"},
       {"frame", {"N:i"}, "move the playhead to frame N"},
       {"step", {"N:i"}, "step the playhead N frames (negative: back)"},
-      {"play", {"N:i"}, "play N frames in real time, then pause"},
+      {"play",
+       {"N:i", "[SECONDS]:n"},
+       "draw N frames while playing, each SECONDS of real time (default 1 / fps)"},
       {"loop", {"on|off:b"}, "loop playback over the frame range"},
       {"key", {"[TARGET]:t", "[VALUE]:n"}, "key every changed slider, or TARGET at the playhead"},
       {"move-key",
@@ -51,6 +55,38 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"select-keys",
        {"INDEX:i", "[INDEX]:i", "[INDEX]:i", "[INDEX]:i"},
        "select keys of the shown channel"},
+      {"channels",
+       {"TARGET:t", "[TARGET]:t", "[TARGET]:t", "[TARGET]:t"},
+       "show several channels in the curve editor"},
+      {"select-key",
+       {"TARGET:t", "FRAME:n", "[add|toggle]:w"},
+       "select the key of a shown channel at FRAME (as a click, Shift+click)"},
+      {"select-box",
+       {"FRAME0:n", "VALUE0:n", "FRAME1:n", "VALUE1:n", "[add|toggle]:w"},
+       "select the keys inside a box (as a drag on empty space)"},
+      {"select-all", {}, "select every key of the shown channels (A)"},
+      {"select-none", {}, "clear the key selection (Alt+A)"},
+      {"move-selection",
+       {"DFRAMES:n", "DVALUE:n", "[nosnap]:w"},
+       "move the selected keys (the earliest snaps to a frame)"},
+      {"key-frame", {"FRAME:n"}, "numeric entry: move the active key to FRAME"},
+      {"key-value", {"VALUE:n"}, "numeric entry: set the active key's value"},
+      {"handle-type",
+       {"free|aligned|vector|auto|auto-clamped:w", "[left|right|both]:w"},
+       "set the handle type of the selected keys"},
+      {"drag-handle",
+       {"TARGET:t", "FRAME:n", "left|right:w", "DFRAMES:n", "DVALUE:n"},
+       "drag a handle of the key at FRAME by (DFRAMES, DVALUE)"},
+      {"selection-interpolation",
+       {"constant|linear|bezier:w"},
+       "set the interpolation of the selected keys"},
+      {"copy-keys", {}, "copy the selected keys (Ctrl+C)"},
+      {"paste-keys", {"FRAME:n"}, "paste the copied keys, the earliest at FRAME"},
+      {"frame-keys", {"all|selected:w"}, "fit the curve editor to all / the selected keys"},
+      {"curve-shortcut",
+       {"NAME:w"},
+       "a curve editor shortcut: select-all select-none frame-all frame-selected delete copy "
+       "paste"},
       {"range", {"START:i", "END:i"}, "set the scene's frame range"},
       {"undo", {}, "undo the last edit"},
       {"redo", {}, "redo"},
@@ -185,6 +221,35 @@ Status checkLine(const std::vector<std::string>& words) {
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
   if ((words[0] == "frames" || words[0] == "play") && *parseInt(words[1]) < 0)
     return Error{words[0] + ": N must be >= 0"};
+  if (words[0] == "play" && given == 2 && !(*parseNumber(words[2]) >= 0.0))
+    return Error{"play: SECONDS must be >= 0"};
+  const auto oneOf = [&](size_t i, std::initializer_list<const char*> allowed) -> Status {
+    if (i > given) return {};
+    std::string list;
+    for (const char* a : allowed) {
+      if (words[i] == a) return {};
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    return Error{words[0] + ": '" + words[i] + "' must be one of " + list};
+  };
+  Status word;
+  if (words[0] == "select-key") word = oneOf(3, {"add", "toggle"});
+  if (words[0] == "select-box") word = oneOf(5, {"add", "toggle"});
+  if (words[0] == "move-selection") word = oneOf(3, {"nosnap"});
+  if (words[0] == "handle-type") {
+    if (!handleTypeFromString(words[1]))
+      word = Error{"handle-type: '" + words[1] +
+                   "' must be one of free, aligned, vector, auto, auto-clamped"};
+    else
+      word = oneOf(2, {"left", "right", "both"});
+  }
+  if (words[0] == "drag-handle") word = oneOf(3, {"left", "right"});
+  if (words[0] == "selection-interpolation") word = oneOf(1, {"constant", "linear", "bezier"});
+  if (words[0] == "frame-keys") word = oneOf(1, {"all", "selected"});
+  if (words[0] == "curve-shortcut" && !curveShortcutFromString(words[1]))
+    word = Error{"curve-shortcut: unknown shortcut '" + words[1] +
+                 "' (select-all, select-none, frame-all, frame-selected, delete, copy, paste)"};
+  if (!word) return word;
   return {};
 }
 
@@ -218,6 +283,7 @@ class Runner {
     return ActionError{st.error().message, false};
   }
   std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button);
+  std::optional<std::optional<ActionError>> runCurveAction(const std::vector<std::string>& w);
 
   OffscreenViewer& host_;
   Viewer& viewer_;
@@ -243,6 +309,87 @@ std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, 
   if (auto e = failed(drawFrame(0.0, m))) return e;
   m.x = m.y = -1.0f;
   return failed(drawFrame(0.0, m));
+}
+
+// The curve editor's actions; nullopt when `w` is not one of them.
+std::optional<std::optional<ActionError>> Runner::runCurveAction(
+    const std::vector<std::string>& w) {
+  ViewerDocument& doc = viewer_.document();
+  CurveEditor& editor = viewer_.curveEditor();
+  const std::string& a = w[0];
+  auto num = [&](size_t i) { return *parseNumber(w[i]); };
+  auto target = [&](size_t i) { return *channelTargetFromString(w[i]); };
+  auto mode = [&](size_t i) {
+    return w.size() <= i   ? SelectMode::Replace
+           : w[i] == "add" ? SelectMode::Add
+                           : SelectMode::Toggle;
+  };
+  const double fps = doc.scene().fps;
+  if (a == "channels") {
+    std::vector<ChannelTarget> targets;
+    for (size_t i = 1; i < w.size(); ++i) {
+      if (!doc.scene().findChannel(target(i)))
+        return ActionError{w[i] + " has no channel (no keys)"};
+      targets.push_back(target(i));
+    }
+    editor.show(std::move(targets));
+    // Draw once so the editor frames the channels as the panel does.
+    return failed(drawFrame(0.0));
+  }
+  if (a == "select-key") return refused(editor.selectFrames(doc, target(1), {num(2)}, mode(3)));
+  if (a == "select-box") {
+    // Through the drawn editor's pixels, as a mouse box does.
+    const CurveView& view = viewer_.curveView();
+    const glm::vec2 p0 = view.toPixel({num(1) / fps, num(2)});
+    const glm::vec2 p1 = view.toPixel({num(3) / fps, num(4)});
+    editor.select(keysInBox(view, editor.curves(doc), p0, p1), mode(5));
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-all") {
+    editor.selectAll(doc);
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-none") {
+    editor.selectNone();
+    return std::optional<ActionError>{};
+  }
+  if (a == "move-selection")
+    return refused(editor.moveSelection(doc, num(1) / fps, num(2), w.size() < 4));
+  if (a == "key-frame") return refused(editor.setKeyFrame(doc, num(1)));
+  if (a == "key-value") return refused(editor.setKeyValue(doc, num(1)));
+  if (a == "handle-type") {
+    const HandleSides sides = w.size() < 3 || w[2] == "both" ? HandleSides::Both
+                              : w[2] == "left"               ? HandleSides::Left
+                                                             : HandleSides::Right;
+    return refused(editor.setHandleType(doc, sides, *handleTypeFromString(w[1])));
+  }
+  if (a == "drag-handle") {
+    const ChannelTarget t = target(1);
+    const std::vector<ChannelTarget>& shown = editor.shown();
+    const auto it = std::find(shown.begin(), shown.end(), t);
+    if (it == shown.end()) return ActionError{w[1] + " is not shown in the curve editor"};
+    const Channel* channel = doc.scene().findChannel(t);
+    std::optional<size_t> key;
+    for (size_t k = 0; channel && k < channel->curve.keys.size(); ++k)
+      if (std::abs(channel->curve.keys[k].time * fps - num(2)) <= 1e-6) key = k;
+    if (!key) return ActionError{w[1] + " has no key at frame " + w[2]};
+    const HandleSide side = w[3] == "left" ? HandleSide::Left : HandleSide::Right;
+    const glm::dvec2 to = channel->curve.keys[*key].handle(side) + glm::dvec2(num(4) / fps, num(5));
+    return refused(editor.moveHandle(doc, {size_t(it - shown.begin()), *key}, side, to));
+  }
+  if (a == "selection-interpolation")
+    return refused(editor.setInterpolation(doc, *interpolationFromString(w[1])));
+  if (a == "copy-keys") return refused(editor.copy(doc));
+  if (a == "paste-keys") return refused(editor.paste(doc, num(1) / fps));
+  if (a == "frame-keys") {
+    if (w[1] == "all")
+      editor.frameAll(doc);
+    else
+      editor.frameSelected(doc);
+    return std::optional<ActionError>{};
+  }
+  if (a == "curve-shortcut") return refused(editor.run(doc, *curveShortcutFromString(w[1])));
+  return std::nullopt;
 }
 
 std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
@@ -319,8 +466,9 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return std::nullopt;
   }
   if (a == "play") {
-    // Real time at the scene's rate: each drawn frame is one scene frame long.
-    const double frameTime = 1.0 / doc.scene().fps;
+    // Each drawn frame takes SECONDS of the (script's) clock; by default one scene frame, so
+    // every frame is shown; longer ones drop frames as a slow machine would.
+    const double frameTime = w.size() == 3 ? num(2) : 1.0 / doc.scene().fps;
     viewer_.setPlaying(true);
     for (int i = 0; i < integer(1) && viewer_.playing(); ++i)
       if (auto e = failed(drawFrame(frameTime))) return e;
@@ -364,6 +512,7 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return refused(viewer_.selectKeys(keys));
   }
   if (a == "range") return refused(doc.setFrameRange(integer(1), integer(2)));
+  if (auto e = runCurveAction(w)) return *e;
   if (a == "undo") {
     if (!doc.undo()) return ActionError{"nothing to undo"};
     return std::nullopt;

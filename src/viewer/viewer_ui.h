@@ -9,6 +9,8 @@
 
 #include "mimic/anim/curve_edit.h"
 #include "mimic/anim/scene.h"
+#include "mimic/viewer/curve_editor.h"
+#include "mimic/viewer/curve_view.h"
 #include "mimic/viewer/viewer.h"
 
 namespace mimic {
@@ -29,12 +31,20 @@ struct Viewer::Ui {
   bool openFileDialog = false;
   std::array<char, 1024> pathBuffer{};
   bool confirmQuit = false;
-  // Timeline: the channel shown in the curve editor and its selected keys.
-  std::optional<ChannelTarget> selectedChannel;
-  KeySelection selectedKeys;
-  bool draggingKeys = false;
-  float keyDragStartX = 0.0f, keyDragStartY = 0.0f;
+  // Timeline: the curve editor (shown channels, selection, clipboard, view) and what a mouse
+  // drag in it is doing.
+  CurveEditor curveEditor;
+  CurveView curveView;  // as last drawn
+  enum class CurveDrag { None, Keys, Handle, Box, Pan };
+  CurveDrag curveDrag = CurveDrag::None;
+  glm::vec2 curveDragStart{0.0f};
+  KeyRef dragHandleKey;
+  HandleSide dragHandleSide = HandleSide::Right;
+  bool dragClickedSelected = false;  // the press was on a key already selected, no Shift
+  bool curveEditorHovered = false;
   bool scrubbing = false;
+  // Numeric entry of the active key's frame and value.
+  double keyFrameField = 0.0, keyValueField = 0.0;
   // GPU timer queries of the viewport pass, ping-ponged.
   unsigned int drawQueries[2] = {0, 0};
   uint64_t queryFrame = 0;

@@ -16,9 +16,10 @@
 // playhead moves (scrub, frame step, playback) the face is the scene's frame as FrameEvaluator
 // computes it, the same bytes `mimic render` gets for that frame. A slider edit goes back to
 // live, the live skin taking over the evaluator's state, so the face moves on from where it is.
-// While playing, the playhead advances by whole frames of the scene's fps in real time (looping
-// over the frame range when loop is on); a frame that takes longer to compute is skipped, its
-// skin still simulated (the evaluator warms up over it).
+// While playing, the playhead advances by whole frames of the scene's fps in real time
+// (PlaybackClock; looping over the frame range when loop is on): when a displayed frame takes
+// longer than a scene frame, the frames it overran are dropped, their skin still simulated (the
+// evaluator warms up over them), and the frame-time overlay counts them; the clock never slows.
 //
 // Contract: create() and every later call need the same current OpenGL 3.3 core context (the
 // one the host made); create() makes the ImGui context and its OpenGL3 renderer, and the
@@ -38,7 +39,9 @@
 #include "mimic/render/scene_renderer.h"
 #include "mimic/sim/face_rig.h"
 #include "mimic/util/expected.h"
+#include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/orbit_camera.h"
+#include "mimic/viewer/playback_clock.h"
 #include "mimic/viewer/viewer_document.h"
 
 namespace mimic {
@@ -66,6 +69,10 @@ struct ViewerFrameStats {
   bool behind = false;         // this frame simulated less than the time that passed
   double realTimeRatio = 1.0;  // smoothed simulated / elapsed (1 = real time)
   bool unstable = false;       // the solver hit its substep limit
+  // Timeline playback since it last started: scene frames the playhead advanced, and how many
+  // of them were displayed (the others were dropped to keep real time).
+  int playbackAdvanced = 0, playbackShown = 0;
+  int playbackStep = 0;  // frames advanced in this displayed frame
 };
 
 // The panels' layout in pixels for a window size: the viewport is what the panels leave.
@@ -109,6 +116,10 @@ class Viewer {
   // does not have).
   void showChannel(const ChannelTarget& target);
   Status selectKeys(const KeySelection& keys);
+  // The curve editor (several channels, selection, clipboard, its edits) and its geometry as
+  // last drawn (pixels <-> time and value).
+  CurveEditor& curveEditor();
+  const CurveView& curveView() const;
 
   void setPlaying(bool playing);
   bool playing() const { return playing_; }
@@ -167,7 +178,7 @@ class Viewer {
   uint64_t appliedPose_ = ~uint64_t(0);
   int selectedWrinkle_ = -1;
   bool playing_ = false, loop_ = true;
-  double playClock_ = 0.0;
+  PlaybackClock playClock_;
   std::string status_;
   bool statusError_ = false;
   bool quit_ = false;

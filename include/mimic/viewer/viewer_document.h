@@ -108,6 +108,14 @@ class ViewerDocument {
                   bool snap = true);
   Status setInterpolation(const ChannelTarget& target, KeySelection keys, Interpolation mode);
   Status setFrameRange(int start, int end);
+  // Core curve commands on several channels as one undo entry (the curve editor's edits of a
+  // selection spanning channels): every target is validated, and either every command applies
+  // or none does. A single change keeps its command's own label.
+  struct CurveChange {
+    ChannelTarget target;
+    std::unique_ptr<CurveCommand> command;
+  };
+  Status editCurves(const std::string& label, std::vector<CurveChange> changes);
 
   bool canUndo() const;
   bool canRedo() const;
