@@ -23,6 +23,7 @@ struct ViewOpts {
   std::string scene, script, size;
   int samples = 4;
   double frameTime = 1.0 / 60.0;
+  double autosave = 60.0;
 };
 
 #ifdef MIMIC_HAVE_VIEWER
@@ -48,6 +49,7 @@ int runView(const ViewOpts& o) {
     return fail(kName, "--size '" + o.size + "': expected WIDTHxHEIGHT", kExitUsage);
   ViewerOptions viewerOptions;
   viewerOptions.samples = o.samples;
+  viewerOptions.autosaveSeconds = o.autosave;
   // Check the script before opening anything, so a typo costs no start-up.
   Expected<Script> script = Script{};
   if (scripted) {
@@ -107,6 +109,9 @@ void addViewCommand(CLI::App& app, CommandList& commands) {
   sub->add_option("--samples", o->samples, "viewport multisampling")->check(CLI::Range(1, 16));
   sub->add_option("--frame-time", o->frameTime, "seconds per frame of a script's `frames`")
       ->check(CLI::Range(1e-4, 1.0));
+  sub->add_option("--autosave", o->autosave,
+                  "seconds between autosaves of unsaved changes (0: never; default 60)")
+      ->check(CLI::Range(0.0, 1e6));
 #ifdef MIMIC_HAVE_VIEWER
   sub->footer("Script actions:\n" + scriptActionSummary());
 #endif

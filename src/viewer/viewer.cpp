@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 
 #include "mimic/viewer/viewer_transfer.h"
+#include "viewer_files.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -39,6 +40,7 @@ Status ViewerOptions::validate() const {
   if (samples < 1 || samples > 16) return Error{"viewer samples must be in [1, 16]"};
   if (!(maxSimulatedFrame > 0.0 && maxSimulatedFrame <= 1.0))
     return Error{"viewer maxSimulatedFrame must be in (0, 1] seconds"};
+  if (!(autosaveSeconds >= 0.0)) return Error{"viewer autosaveSeconds must be >= 0"};
   return {};
 }
 
@@ -85,6 +87,7 @@ Expected<std::unique_ptr<Viewer>> Viewer::create(ViewerDocument document,
     return Error{"Dear ImGui's OpenGL 3 renderer could not start (no OpenGL 3.3 functions?)"};
   }
   glGenQueries(2, v->ui_->drawQueries);
+  v->initFiles();
   return v;
 }
 
@@ -135,6 +138,7 @@ Status Viewer::openScene(const std::filesystem::path& path) {
   ui_->selectedChannel.reset();
   ui_->selectedKeys.clear();
   setStatus("opened " + path.string(), false);
+  afterOpen();
   return {};
 }
 
@@ -454,6 +458,7 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
     updateMesh();
   }
   if (overlays_.timings) drawTimingsOverlay();
+  tickAutosave(elapsedSeconds);
 
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
   glDisable(GL_SCISSOR_TEST);

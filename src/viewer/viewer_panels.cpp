@@ -41,6 +41,7 @@ void Viewer::drawMenu() {
       ui.fileAction = Ui::FileAction::Open;
       ui.openFileDialog = true;
     }
+    drawRecentMenu();
     if (ImGui::MenuItem("Save", "Ctrl+S")) {
       if (document_.path().empty()) {
         ui.fileAction = Ui::FileAction::SaveAs;
@@ -266,6 +267,7 @@ void Viewer::drawPopups() {
     if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
+  drawRecoveryPopup();
   if (ui.confirmQuit) {
     ImGui::OpenPopup("Unsaved changes");
     ui.confirmQuit = false;

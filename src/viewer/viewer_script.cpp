@@ -7,6 +7,7 @@
 
 #include "mimic/io/mesh_io.h"
 #include "mimic/util/atomic_file.h"
+#include "mimic/viewer/recent_files.h"
 #include "mimic/viewer/viewer_transfer.h"
 
 namespace mimic {
@@ -68,6 +69,10 @@ const std::vector<ActionSpec>& actionSpecs() {
        "transfer: load or save the points as landmarks JSON"},
       {"placing", {"on|off:b"}, "transfer: clicks on the face place the selected point"},
       {"transfer", {}, "transfer: run (after the first run: rerun from the last state)"},
+      {"recent", {}, "print File > Open Recent's list (missing files marked)"},
+      {"open-recent", {"N:i"}, "File > Open Recent's Nth file (1: the most recent)"},
+      {"autosave", {}, "write the autosave now (when there are unsaved changes)"},
+      {"recover", {"yes|no:w"}, "answer the recovery prompt: recover the autosave or discard it"},
       {"undo", {}, "undo the last edit"},
       {"redo", {}, "redo"},
       {"frames", {"N:i"}, "draw N frames, each advancing the skin by the frame time"},
@@ -199,6 +204,8 @@ Status checkLine(const std::vector<std::string>& words) {
   if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
+  if (words[0] == "recover" && words[1] != "yes" && words[1] != "no")
+    return Error{"recover: '" + words[1] + "' must be yes or no"};
   if (words[0] == "landmarks" && words[1] != "load" && words[1] != "save")
     return Error{"landmarks: '" + words[1] + "' must be load or save"};
   if ((words[0] == "frames" || words[0] == "play") && *parseInt(words[1]) < 0)
@@ -410,6 +417,30 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return std::nullopt;
   }
   if (a == "transfer") return toStatus(transfer.run());
+  if (a == "recent") {
+    const std::vector<std::filesystem::path>& files = viewer_.recentFiles().files();
+    for (size_t i = 0; i < files.size(); ++i) {
+      std::error_code ec;
+      log("recent " + std::to_string(i + 1) + ": " + files[i].string() +
+          (std::filesystem::exists(files[i], ec) ? "" : " (missing)"));
+    }
+    if (files.empty()) log("recent: none");
+    return std::nullopt;
+  }
+  if (a == "open-recent") {
+    if (integer(1) < 1) return ActionError{"open-recent: N must be >= 1"};
+    return toStatus(viewer_.openRecent(size_t(integer(1) - 1)));
+  }
+  if (a == "autosave") {
+    Expected<bool> wrote = viewer_.autosaveNow();
+    if (!wrote) return failed(wrote.error());
+    log(*wrote ? "wrote " + viewer_.autosaveFile().string() : "autosave: nothing unsaved");
+    return std::nullopt;
+  }
+  if (a == "recover") {
+    if (!viewer_.recoveryOffered()) return ActionError{"no autosave waits to be recovered"};
+    return failed(viewer_.recover(w[1] == "yes"));
+  }
   if (a == "undo") {
     if (transfer.placing() ? !transfer.undo() : !doc.undo()) return ActionError{"nothing to undo"};
     return std::nullopt;

@@ -7,7 +7,9 @@
 #include <imgui.h>
 #include <glm/geometric.hpp>
 
+#include "mimic/util/atomic_file.h"
 #include "mimic/viewer/viewer.h"
+#include "viewer_files.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -44,11 +46,51 @@ void copyPath(char* buffer, size_t size, const fs::path& path) {
 
 // --- the viewer's save and undo -----------------------------------------------------------
 
+// A document recovered from an autosave taken during an unsaved transfer names the face files
+// written beside the autosave; they move beside the scene before the autosave is removed.
+namespace {
+Status adoptAutosavedFace(ViewerDocument& doc, const fs::path& stateDir, const fs::path& path) {
+  if (stateDir.empty()) return {};
+  const fs::path dir = (stateDir / "autosave").lexically_normal();
+  SceneFace face = doc.scene().face;
+  const auto inAutosave = [&](const fs::path& p) {
+    return !p.empty() && p.parent_path().lexically_normal() == dir;
+  };
+  if (!inAutosave(face.mask) && !inAutosave(face.mesh) && !inAutosave(face.landmarks)) return {};
+  const auto move = [&](fs::path& p, const std::string& suffix) -> Status {
+    if (!inAutosave(p)) return {};
+    Expected<std::string> bytes = readFile(p);
+    if (!bytes) return bytes.error();
+    const fs::path target = fs::absolute(besideScene(path, suffix)).lexically_normal();
+    if (Status st = writeFileAtomically(target, *bytes); !st) return st;
+    p = target;
+    return {};
+  };
+  if (Status st = move(face.mask, ".mask.json"); !st) return st;
+  if (Status st = move(face.mesh, ".face.ply"); !st) return st;
+  if (Status st = move(face.landmarks, ".landmarks.json"); !st) return st;
+  // The rerun state beside the autosave: "<autosave>.mask.json" -> "<autosave>.transfer.json".
+  const std::string mask = doc.scene().face.mask.string();
+  const std::string suffix = ".mask.json";
+  if (mask.size() > suffix.size() &&
+      mask.compare(mask.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    fs::path state = mask.substr(0, mask.size() - suffix.size()) + ".transfer.json";
+    if (std::error_code ec; inAutosave(state) && fs::exists(state, ec))
+      if (Status st = move(state, ".transfer.json"); !st) return st;
+  }
+  return doc.replaceFace(face, doc.mask());
+}
+}  // namespace
+
 Status Viewer::saveSceneAs(const fs::path& path) {
-  if (Status st = transfer_->saveDocument(path); !st) {
+  const fs::path previous = document_.path();
+  Status st = adoptAutosavedFace(document_, files_->stateDir, path);
+  if (st) st = transfer_->saveDocument(path);
+  if (!st) {
     report(st);
     return st;
   }
+  afterSave(previous);
   setStatus("saved " + path.string(), false);
   return {};
 }

@@ -44,11 +44,17 @@
 namespace mimic {
 
 class TransferPanel;
+class RecentFiles;
+struct ViewerFiles;
 
 struct ViewerOptions {
   int samples = 4;                 // viewport multisampling
   double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
   std::optional<std::filesystem::path> shaderDirectory;
+  // Autosave (autosave.h): every this many seconds of real time with unsaved changes; 0: never.
+  double autosaveSeconds = 60.0;
+  // Where recent.json and the autosaves live; empty: userConfigDirectory(), userStateDirectory().
+  std::filesystem::path configDirectory, stateDirectory;
   Status validate() const;
 };
 
@@ -136,6 +142,19 @@ class Viewer {
   Status saveScene();
   TransferPanel& transferPanel() { return *transfer_; }
 
+  // File > Open Recent (recent_files.h) and the autosave (autosave.h).
+  const RecentFiles& recentFiles() const;
+  Status openRecent(size_t index);
+  // Writes the autosave now when there are unsaved changes not autosaved yet; false when there
+  // was nothing to write.
+  Expected<bool> autosaveNow();
+  std::filesystem::path autosaveFile() const;
+  // An autosave newer than the open scene waits for an answer (the recovery prompt).
+  bool recoveryOffered() const;
+  // Accept: the autosaved scene becomes the document (dirty, with the scene's path); decline:
+  // the autosave is removed.
+  Status recover(bool accept);
+
  private:
   friend class TransferPanel;
   struct Ui;
@@ -159,6 +178,12 @@ class Viewer {
   void drawPopups();
   void handleShortcuts();
   void report(const Status& st);
+  void initFiles();
+  void afterOpen();
+  void afterSave(const std::filesystem::path& previousPath);
+  void tickAutosave(double elapsed);
+  void drawRecentMenu();
+  void drawRecoveryPopup();
   // What the camera frames and clips to: the transfer panel's face while placing points.
   Aabb viewBox() const;
   void undo();
@@ -194,6 +219,7 @@ class Viewer {
   uint64_t lastSlider_ = 0;
   std::unique_ptr<Ui> ui_;
   std::unique_ptr<TransferPanel> transfer_;
+  std::unique_ptr<ViewerFiles> files_;
   void* imgui_ = nullptr;  // ImGuiContext
 };
 
