@@ -17,6 +17,7 @@
 #include "mimic/io/mesh_io.h"
 #include "mimic/mask/mask_io.h"
 #include "mimic/util/atomic_file.h"
+#include "mimic/viewer/autosave.h"
 #include "mimic/viewer/viewer_host.h"
 #include "mimic/viewer/viewer_script.h"
 #include "transfer_faces.h"
@@ -49,6 +50,9 @@ class ViewerTransfer : public ::testing::Test {
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
     options.samples = 1;
+    options.configDirectory = dir_ / "config";
+    options.stateDirectory = dir_ / "state";
+    options_ = options;
     Expected<std::unique_ptr<OffscreenViewer>> host =
         OffscreenViewer::create(std::move(*doc), kWidth, kHeight, options);
     if (!host) GTEST_SKIP() << "no EGL: " << host.error().message;
@@ -84,6 +88,7 @@ class ViewerTransfer : public ::testing::Test {
   TriMesh face_;
   Landmarks landmarks_;
   std::unique_ptr<OffscreenViewer> host_;
+  ViewerOptions options_;
 };
 
 TEST_F(ViewerTransfer, APointPlacedOnScreenLandsWhereTheRayMeetsTheFace) {
@@ -227,6 +232,43 @@ TEST_F(ViewerTransfer, AMovedPointAndARerunMoveTheResultAndErrorsGoToTheStatusLi
   EXPECT_TRUE(s.ok) << s.message;
   EXPECT_NE(viewer().status().find("bad.obj"), std::string::npos) << viewer().status();
   EXPECT_TRUE(panel().session().has_value());  // the previous face stays loaded
+}
+
+TEST_F(ViewerTransfer, AnUnsavedTransferIsAutosavedRecoveredAndSavedWithItsFiles) {
+  ASSERT_TRUE(script("face " + (dir_ / "face.ply").string() + "\nlandmarks load " +
+                     (dir_ / "lm.json").string() + "\ntransfer\nautosave")
+                  .ok);
+  const fs::path autosave = viewer().autosaveFile();
+  ASSERT_TRUE(fs::exists(autosave));
+  EXPECT_TRUE(fs::exists(besideScene(autosave, ".mask.json")));
+  const std::string mask = serializeMask(viewer().document().mask());
+  host_.reset();  // a crash before any save
+
+  Expected<ViewerDocument> doc = ViewerDocument::create(Scene{}, referenceMask());
+  ASSERT_TRUE(doc.ok());
+  Expected<std::unique_ptr<OffscreenViewer>> host =
+      OffscreenViewer::create(std::move(*doc), kWidth, kHeight, options_);
+  ASSERT_TRUE(host.ok());
+  host_ = std::move(*host);
+  ASSERT_TRUE(viewer().recoveryOffered());
+  ASSERT_TRUE(script("recover yes").ok);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), mask);
+  // Saved: the face's files move beside the scene before the autosave goes.
+  ASSERT_TRUE(script("save " + (dir_ / "kept.mimic").string()).ok) << viewer().status();
+  EXPECT_FALSE(fs::exists(autosave));
+  EXPECT_FALSE(fs::exists(besideScene(autosave, ".mask.json")));
+  const testing_cli::CliRun check = runMimic("scene check " + (dir_ / "kept.mimic").string());
+  EXPECT_EQ(check.code, 0) << check.out;
+  Expected<ViewerDocument> reopened = ViewerDocument::open(dir_ / "kept.mimic");
+  ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+  EXPECT_EQ(serializeMask(reopened->mask()), mask);
+  EXPECT_EQ(reopened->scene().face.mask, dir_ / "kept.mask.json");
+  EXPECT_TRUE(fs::exists(dir_ / "kept.transfer.json"));
+  // The rerun state came along: `mimic transfer --scene` reruns it at rest.
+  const testing_cli::CliRun rerun =
+      runMimic("transfer --scene " + (dir_ / "kept.mimic").string() + " --json");
+  EXPECT_EQ(rerun.code, 0) << rerun.out;
+  EXPECT_NE(rerun.out.find("\"restarted\": true"), std::string::npos) << rerun.out;
 }
 
 }  // namespace
