@@ -240,6 +240,7 @@ Status TransferPanel::placeNear(const std::string& id, const glm::dvec3& point) 
 Status TransferPanel::removePoint(const std::string& id) {
   if (!session_) return fail(Error{"load a face mesh first"});
   if (Status st = session_->remove(id); !st) return fail(st);
+  selected_ = id;  // the next click places it again
   viewer_.setStatus("removed " + id, false);
   return {};
 }
@@ -272,7 +273,12 @@ Status TransferPanel::run() {
   face.mesh = session_->facePath();
   face.landmarks = session_->landmarksFile();
   if (Status st = doc.replaceFace(face, (*r)->mask); !st) return fail(st);
+  // The view stays where the user placed the points (the transferred face lies on that mesh).
+  const OrbitCamera camera = viewer_.camera_;
+  const bool placed = viewer_.cameraPlaced_;
   if (Status st = viewer_.rebuildFace(); !st) return fail(st);
+  viewer_.camera_ = camera;
+  viewer_.cameraPlaced_ = placed;
   pendingSave_ = true;
   documentIsResult_ = true;
   placing_ = false;
