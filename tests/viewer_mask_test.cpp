@@ -386,6 +386,66 @@ TEST(ViewerDocumentMask, SavingNeverOverwritesAnotherMaskFile) {
   EXPECT_TRUE(std::filesystem::exists(dir / "take2.mask.json"));
 }
 
+TEST(ViewerDocumentMask, ACopyKeepsTheEditedMaskBesideItAndChangesNothing) {
+  const std::filesystem::path dir = tempDir() / "copy";
+  std::filesystem::create_directories(dir / "state");
+  const std::filesystem::path scene = dir / "user.mimic", copy = dir / "state" / "user-1.mimic";
+  ViewerDocument doc = makeDocument(scene);
+  ASSERT_TRUE(doc.saveCopy(copy).ok());
+  EXPECT_FALSE(std::filesystem::exists(dir / "state" / "user-1.mask.json")) << "nothing edited";
+  ASSERT_TRUE(doc.editMask(renameWrinkle("forehead_1", "brow")).ok());
+  ASSERT_TRUE(doc.editMask(moveControlPoint(12, 30, {-40.125, 55.5, 70.0625})).ok());
+  ASSERT_TRUE(doc.saveCopy(copy).ok());
+  EXPECT_EQ(doc.path(), scene);
+  EXPECT_TRUE(doc.isDirty());
+  EXPECT_TRUE(doc.scene().face.mask.empty());
+  EXPECT_FALSE(std::filesystem::exists(scene));
+  Expected<ViewerDocument> back = ViewerDocument::open(copy);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(serializeMask(back->mask()), serializeMask(doc.mask()));
+  EXPECT_TRUE(
+      std::filesystem::equivalent(back->scene().face.mask, dir / "state" / "user-1.mask.json"));
+}
+
+TEST(MaskEditorAutosave, AnEditedMaskIsAutosavedRecoveredAndSavedBesideTheScene) {
+  const std::filesystem::path dir = tempDir() / "recovery";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path scene = dir / "take.mimic";
+  ViewerOptions options;
+  options.samples = 1;
+  options.configDirectory = dir / "config";
+  options.stateDirectory = dir / "state";
+  std::string edited;
+  {
+    ViewerDocument doc = makeDocument(scene);
+    ASSERT_TRUE(doc.save().ok());
+    Expected<std::unique_ptr<OffscreenViewer>> host =
+        OffscreenViewer::create(std::move(doc), 640, 480, options);
+    if (!host) GTEST_SKIP() << "no EGL: " << host.error().message;
+    Expected<Script> s =
+        parseScript("rename-wrinkle forehead_1 brow\nmove-point 20 30 0 5 0\nautosave", "a");
+    ASSERT_TRUE(s.ok());
+    const ScriptSummary r = runScript(*s, **host);
+    ASSERT_TRUE(r.ok) << r.message;
+    edited = serializeMask((*host)->viewer().document().mask());
+  }  // a crash: no save, no quit
+  Expected<ViewerDocument> doc = ViewerDocument::open(scene);
+  ASSERT_TRUE(doc.ok());
+  Expected<std::unique_ptr<OffscreenViewer>> host =
+      OffscreenViewer::create(std::move(*doc), 640, 480, options);
+  ASSERT_TRUE(host.ok());
+  ASSERT_TRUE((*host)->viewer().recoveryOffered());
+  Expected<Script> s = parseScript("recover yes\nframes 1\nsave", "b");
+  ASSERT_TRUE(s.ok());
+  const ScriptSummary r = runScript(*s, **host);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(serializeMask((*host)->viewer().document().mask()), edited);
+  Expected<ViewerDocument> back = ViewerDocument::open(scene);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(serializeMask(back->mask()), edited) << "the recovered mask edits were saved";
+  EXPECT_TRUE(std::filesystem::equivalent(back->scene().face.mask, dir / "take.mask.json"));
+}
+
 // --- The editor in the offscreen viewer ---
 
 constexpr int kWidth = 900, kHeight = 640;

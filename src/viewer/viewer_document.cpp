@@ -650,6 +650,14 @@ Status ViewerDocument::replaceFace(SceneFace face, WrinkleMask mask) {
   return {};
 }
 
+Status ViewerDocument::saveCopy(const std::filesystem::path& path) const {
+  if (!maskEdited()) return saveScene(path, scene_);
+  Scene copy = scene_;
+  copy.face.mask = std::filesystem::absolute(maskPathFor(path));
+  if (Status st = saveMask(copy.face.mask, mask_); !st) return st;
+  return saveScene(path, copy);
+}
+
 Expected<ViewerDocument> ViewerDocument::recover(const std::filesystem::path& autosave,
                                                  const std::filesystem::path& path) {
   Expected<ViewerDocument> doc = open(autosave);

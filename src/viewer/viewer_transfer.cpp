@@ -295,7 +295,8 @@ Status TransferPanel::run() {
 
 Status TransferPanel::saveDocument(const fs::path& path, bool asCopy) {
   ViewerDocument& doc = viewer_.document();
-  if (!pendingSave_) return asCopy ? mimic::saveScene(path, doc.scene()) : doc.saveAs(path);
+  // An autosave copy keeps an edited mask beside it (maskui).
+  if (!pendingSave_) return asCopy ? doc.saveCopy(path) : doc.saveAs(path);
   Expected<SceneFace> face = session_->save(path, doc.scene());
   if (!face) return face.error();
   if (asCopy) return {};

@@ -145,6 +145,9 @@ class ViewerDocument {
   // Atomic; save() to path(); saveAs() also makes `path` the document's path.
   Status save();
   Status saveAs(const std::filesystem::path& path);
+  // A copy at `path` (an autosave) that changes nothing in the document: an edited mask is
+  // written beside it as "<copy>.mask.json" and the copy names it.
+  Status saveCopy(const std::filesystem::path& path) const;
 
   // Replaces the face (a transfer's result): the scene's face paths and the mask. The scene's
   // channels must name ids of the new mask (else an Error and nothing changes). The pose keeps
