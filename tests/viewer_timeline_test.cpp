@@ -128,7 +128,10 @@ TEST_F(Timeline, AMouseBoxOnEmptySpaceSelectsExactlyTheKeysInside) {
   const PixelRect& plot = view().plot();
   const glm::vec2 a = whole({view().x(9.0 / 24.0), plot.y + 2.0f});
   const glm::vec2 b = whole({view().x(31.0 / 24.0), view().y(0.15)});
-  ASSERT_TRUE(run("drag " + at(a) + " " + at(b)).ok);
+  // Held (`drag ... hold`), the box selects nothing yet; it selects on release.
+  ASSERT_TRUE(run("drag " + at(a) + " " + at(b) + " left hold\nframes 1").ok);
+  EXPECT_TRUE(editor().selection().empty());
+  ASSERT_TRUE(run("release").ok);
   const glm::dvec2 ca = view().toCurve(a), cb = view().toCurve(b);
   std::vector<KeyRef> expected;
   for (size_t c = 0; c < 2; ++c) {

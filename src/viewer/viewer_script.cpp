@@ -110,8 +110,9 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"settle", {}, "simulate the skin to rest under the current pose"},
       {"click", {"X:n", "Y:n"}, "left click at window pixel (X, Y)"},
       {"drag",
-       {"X0:n", "Y0:n", "X1:n", "Y1:n", "[left|middle|right]:w"},
-       "drag with a mouse button"},
+       {"X0:n", "Y0:n", "X1:n", "Y1:n", "[left|middle|right]:w", "[hold]:w"},
+       "drag with a mouse button (hold: keep it down until `release`, for a screenshot)"},
+      {"release", {}, "release the button a `drag ... hold` keeps down"},
       {"open", {"PATH:p"}, "open a scene, as File > Open (a bad file goes to the status line)"},
       {"save", {"[PATH]:p"}, "save the scene (to PATH: save as)"},
       {"quit", {}, "quit as the window's close button (prompts on unsaved changes)"},
@@ -232,7 +233,9 @@ Status checkLine(const std::vector<std::string>& words) {
   if (words[0] == "overlay" && words[1] != "wrinkles" && words[1] != "points" &&
       words[1] != "wireframe" && words[1] != "timings")
     return Error{"overlay: '" + words[1] + "' must be wrinkles, points, wireframe or timings"};
-  if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
+  if (words[0] == "drag" && given == 6 && words[6] != "hold")
+    return Error{"drag: the sixth word must be 'hold', got '" + words[6] + "'"};
+  if (words[0] == "drag" && given >= 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
   if (words[0] == "landmarks" && words[1] != "load" && words[1] != "save")
@@ -285,10 +288,12 @@ class Runner {
   std::optional<ActionError> run(const std::vector<std::string>& w);
 
  private:
-  Status drawFrame(double elapsed, const OffscreenMouse& mouse = {}) {
+  Status drawFrame(double elapsed, const OffscreenMouse& mouse) {
     ++summary_.framesDrawn;
     return host_.frame(elapsed, mouse);
   }
+  // A frame with the mouse where a held drag left it, else outside the window.
+  Status drawFrame(double elapsed) { return drawFrame(elapsed, held_ ? *held_ : OffscreenMouse{}); }
   void log(const std::string& line) {
     if (options_.log) options_.log(line);
   }
@@ -300,16 +305,30 @@ class Runner {
     if (st) return std::nullopt;
     return ActionError{st.error().message, false};
   }
-  std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button);
+  std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button,
+                                  bool hold = false);
+  std::optional<ActionError> release();
   std::optional<std::optional<ActionError>> runCurveAction(const std::vector<std::string>& w);
 
   OffscreenViewer& host_;
   Viewer& viewer_;
   const ScriptOptions& options_;
   ScriptSummary& summary_;
+  std::optional<OffscreenMouse> held_;  // a drag held down
 };
 
-std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button) {
+std::optional<ActionError> Runner::release() {
+  if (!held_) return std::nullopt;
+  OffscreenMouse m = *held_;
+  held_.reset();
+  for (bool& b : m.down) b = false;
+  if (auto e = failed(drawFrame(0.0, m))) return e;
+  return failed(drawFrame(0.0, OffscreenMouse{}));
+}
+
+std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button,
+                                        bool hold) {
+  if (auto e = release()) return e;
   OffscreenMouse m;
   m.x = x0;
   m.y = y0;
@@ -322,6 +341,10 @@ std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, 
     m.x = x0 + (x1 - x0) * float(i) / kSteps;
     m.y = y0 + (y1 - y0) * float(i) / kSteps;
     if (auto e = failed(drawFrame(0.0, m))) return e;
+  }
+  if (hold) {
+    held_ = m;
+    return std::nullopt;
   }
   m.down[button] = false;
   if (auto e = failed(drawFrame(0.0, m))) return e;
@@ -581,8 +604,9 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
   if (a == "click") return drag(float(num(1)), float(num(2)), float(num(1)), float(num(2)), 0);
   if (a == "drag") {
     const int button = w.size() < 6 || w[5] == "left" ? 0 : w[5] == "right" ? 1 : 2;
-    return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button);
+    return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button, w.size() == 7);
   }
+  if (a == "release") return release();
   if (a == "open") {
     if (!viewer_.openScene(w[1])) log("status: " + viewer_.status());
     return std::nullopt;

@@ -244,7 +244,12 @@ void Viewer::drawCurveEditor(float width, float height) {
   if (editor.takeFramingRequest()) editor.frameAll(document_);
   CurveView view(plot, editor.range());
 
-  const glm::vec2 mouse(io.MousePos.x, io.MousePos.y);
+  // A mouse that left the window mid-drag keeps its last position (ImGui reports -FLT_MAX).
+  glm::vec2 mouse(io.MousePos.x, io.MousePos.y);
+  if (ImGui::IsMousePosValid())
+    ui.lastCurveMouse = mouse;
+  else
+    mouse = ui.lastCurveMouse;
   const bool onRuler = mouse.y < origin.y + kRulerHeight;
   // Scrubbing on the ruler.
   if (hovered && onRuler && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) ui.scrubbing = true;

@@ -37,7 +37,7 @@ struct Viewer::Ui {
   CurveView curveView;  // as last drawn
   enum class CurveDrag { None, Keys, Handle, Box, Pan };
   CurveDrag curveDrag = CurveDrag::None;
-  glm::vec2 curveDragStart{0.0f};
+  glm::vec2 curveDragStart{0.0f}, lastCurveMouse{0.0f};
   KeyRef dragHandleKey;
   HandleSide dragHandleSide = HandleSide::Right;
   bool dragClickedSelected = false;  // the press was on a key already selected, no Shift
