@@ -187,6 +187,18 @@ TEST(CurveEditor, SelectionClickShiftClickAllNoneAndPrune) {
   e.selectAll(doc);
   e.toggleShown(kJaw);
   EXPECT_EQ(e.selection(), (std::vector<KeyRef>{{0, 0}, {0, 1}}));
+  // Keys renumbered by edits the editor did not make stay selected: an insert before the
+  // selected key, then its undo.
+  e.show({kJaw});
+  ASSERT_TRUE(e.selectFrames(doc, kJaw, {20}, SelectMode::Replace).ok());
+  e.prune(doc);
+  ASSERT_TRUE(doc.insertKey(kJaw, 5 / 24.0, 0.5).ok());
+  e.prune(doc);
+  EXPECT_EQ(e.selection(), (std::vector<KeyRef>{{0, 3}}));
+  EXPECT_EQ(e.activeKey(), (KeyRef{0, 3}));
+  ASSERT_TRUE(doc.undo());
+  e.prune(doc);
+  EXPECT_EQ(e.selection(), (std::vector<KeyRef>{{0, 2}}));
   // An undo that removes keys: prune drops them.
   e.show({kJaw});
   ASSERT_TRUE(doc.insertKey(kJaw, 40 / 24.0, 0.5).ok());

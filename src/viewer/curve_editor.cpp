@@ -57,6 +57,7 @@ void CurveEditor::show(std::vector<ChannelTarget> targets) {
     if (!isShown(t)) shown_.push_back(std::move(t));
   selection_.clear();
   active_.reset();
+  forget();
   framingRequested_ = true;
 }
 
@@ -71,6 +72,7 @@ void CurveEditor::toggleShown(const ChannelTarget& target) {
     }
     selection_ = std::move(kept);
     active_.reset();
+    forget();
     shown_.erase(shown_.begin() + ptrdiff_t(*i));
     return;
   }
@@ -120,6 +122,7 @@ void CurveEditor::select(const std::vector<KeyRef>& keys, SelectMode mode) {
   }
   normalise(&selection_);
   if (!keys.empty() && isSelected(keys.back())) active_ = keys.back();
+  forget();
 }
 
 void CurveEditor::selectAll(const ViewerDocument& doc) {
@@ -170,11 +173,37 @@ Status CurveEditor::selectFrames(const ViewerDocument& doc, const ChannelTarget&
 
 void CurveEditor::prune(const ViewerDocument& doc) {
   const std::vector<const Curve*> cs = curves(doc);
-  const auto gone = [&](KeyRef r) {
-    return r.curve >= cs.size() || !cs[r.curve] || r.key >= cs[r.curve]->keys.size();
+  // Where a selected key is now: at its index if it still has the time it had, else the key of
+  // its curve with that time (an insert or an undo elsewhere renumbered the keys), else gone.
+  const auto find = [&](KeyRef r, std::optional<double> time) -> std::optional<KeyRef> {
+    if (r.curve >= cs.size() || !cs[r.curve]) return std::nullopt;
+    const std::vector<Key>& keys = cs[r.curve]->keys;
+    if (!time) return r.key < keys.size() ? std::optional<KeyRef>(r) : std::nullopt;
+    if (r.key < keys.size() && keys[r.key].time == *time) return r;
+    for (size_t k = 0; k < keys.size(); ++k)
+      if (keys[k].time == *time) return KeyRef{r.curve, k};
+    return std::nullopt;
   };
-  selection_.erase(std::remove_if(selection_.begin(), selection_.end(), gone), selection_.end());
-  if (active_ && gone(*active_)) active_.reset();
+  const bool known = times_.size() == selection_.size();
+  std::vector<KeyRef> kept;
+  for (size_t i = 0; i < selection_.size(); ++i)
+    if (std::optional<KeyRef> r =
+            find(selection_[i], known ? std::optional<double>(times_[i]) : std::nullopt))
+      kept.push_back(*r);
+  selection_ = std::move(kept);
+  normalise(&selection_);
+  if (active_) active_ = find(*active_, activeTime_);
+  remember(doc);
+}
+
+void CurveEditor::remember(const ViewerDocument& doc) {
+  const std::vector<const Curve*> cs = curves(doc);
+  times_.clear();
+  for (KeyRef r : selection_) times_.push_back(cs[r.curve]->keys[r.key].time);
+  activeTime_.reset();
+  if (active_ && active_->curve < cs.size() && cs[active_->curve] &&
+      active_->key < cs[active_->curve]->keys.size())
+    activeTime_ = cs[active_->curve]->keys[active_->key].time;
 }
 
 std::optional<KeyRef> CurveEditor::activeKey() const {
@@ -245,6 +274,7 @@ Status CurveEditor::moveSelection(ViewerDocument& doc, double dt, double dv, boo
         if (channel->curve.keys[k].time == activeTime)
           active_ = KeyRef{*shownIndex(activeTarget), k};
   }
+  remember(doc);
   return {};
 }
 
@@ -270,6 +300,7 @@ Status CurveEditor::setKeyValue(ViewerDocument& doc, double value) {
   const KeyRef keep = *a;
   if (Status st = doc.editCurves("Set key value", std::move(changes)); !st) return st;
   select({keep}, SelectMode::Replace);
+  remember(doc);
   return {};
 }
 
@@ -315,6 +346,7 @@ Status CurveEditor::deleteSelection(ViewerDocument& doc) {
   if (Status st = doc.editCurves(label, std::move(changes)); !st) return st;
   selection_.clear();
   active_.reset();
+  remember(doc);
   return {};
 }
 
@@ -354,6 +386,7 @@ Status CurveEditor::paste(ViewerDocument& doc, double time) {
   for (const auto& [target, clip] : clipboard_)
     if (!isShown(target)) shown_.push_back(target);
   selectTimes(doc, times);
+  remember(doc);
   return {};
 }
 

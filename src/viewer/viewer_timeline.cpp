@@ -150,17 +150,18 @@ void Viewer::drawCurveEditor(float width, float height) {
   const ImGuiIO& io = ImGui::GetIO();
   // Undo or another panel may have removed selected keys.
   editor.prune(document_);
-  std::vector<const Curve*> curves = editor.curves(document_);
-  const bool anyCurve = std::any_of(curves.begin(), curves.end(), [](auto* c) { return c; });
   const bool hasSelection = !editor.selection().empty();
-  const std::optional<KeyRef> active = editor.activeKey();
 
   // Tools. One row: insert, delete, interpolation, handles, the active key's frame and value,
   // framing, copy and paste.
   ImGui::BeginDisabled(editor.shown().empty());
   if (ImGui::Button("Insert key")) {
     const ChannelTarget target = editor.shown().front();
-    report(document_.insertKey(target, document_.time(), document_.poseValue(target)));
+    if (Status st = document_.insertKey(target, document_.time(), document_.poseValue(target)); !st)
+      report(st);
+    else  // the new key becomes the selection
+      report(
+          editor.selectFrames(document_, target, {double(document_.frame())}, SelectMode::Replace));
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Key the first shown channel at the playhead");
   ImGui::EndDisabled();
@@ -169,7 +170,11 @@ void Viewer::drawCurveEditor(float width, float height) {
   if (ImGui::Button("Delete")) report(editor.deleteSelection(document_));
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Delete the selected keys (Delete, X)");
   ImGui::SameLine();
-  const Key* activeKey = active ? &curves[active->curve]->keys[active->key] : nullptr;
+  // Looked up after Insert and Delete, which change the curves.
+  std::vector<const Curve*> curves = editor.curves(document_);
+  const std::optional<KeyRef> active = editor.activeKey();
+  const std::optional<Key> activeKey =
+      active ? std::optional<Key>(curves[active->curve]->keys[active->key]) : std::nullopt;
   int mode = activeKey ? int(activeKey->interpolation) : -1;
   ImGui::SetNextItemWidth(82.0f);
   if (ImGui::Combo("##interpolation", &mode, kInterpolations, 3))
@@ -225,7 +230,9 @@ void Viewer::drawCurveEditor(float width, float height) {
   else
     ImGui::TextDisabled("%zu channels", editor.shown().size());
   // The tools may have edited the curves.
+  editor.prune(document_);
   curves = editor.curves(document_);
+  const bool anyCurve = std::any_of(curves.begin(), curves.end(), [](auto* c) { return c; });
 
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 size(std::max(width, 50.0f),

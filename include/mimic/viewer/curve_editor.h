@@ -13,9 +13,9 @@
 //
 // Selection. KeyRef indices refer to shown() (curve) and to the key order of that curve; the
 // selection is kept sorted and unique. Document changes the editor did not make (undo, another
-// panel) can remove keys: prune() drops references past the end, and the panel calls it every
-// frame. The active key (numeric entry) is the key clicked last if it is still selected, else
-// the first selected one.
+// panel) can renumber or remove keys: prune(), which the panel calls every frame, follows each
+// selected key by its time and drops the ones that are gone. The active key (numeric entry) is
+// the key clicked last if it is still selected, else the first selected one.
 //
 // Times are seconds; frames are the scene's (time = frame / fps). Moves snap by default: the
 // earliest selected key lands on a whole frame and every selected key moves by the same
@@ -120,10 +120,19 @@ class CurveEditor {
   void selectTimes(const ViewerDocument& doc,
                    const std::vector<std::pair<ChannelTarget, std::vector<double>>>& times);
   std::optional<size_t> shownIndex(const ChannelTarget& target) const;
+  // The selected keys' times, so that prune() can follow keys renumbered by edits it did not
+  // make; forget() after a selection change made without the document at hand.
+  void remember(const ViewerDocument& doc);
+  void forget() {
+    times_.clear();
+    activeTime_.reset();
+  }
 
   std::vector<ChannelTarget> shown_;
   std::vector<KeyRef> selection_;
   std::optional<KeyRef> active_;
+  std::vector<double> times_;  // of selection_, as last remembered (empty: unknown)
+  std::optional<double> activeTime_;
   std::vector<std::pair<ChannelTarget, CurveClipboard>> clipboard_;
   CurveRange range_;
   bool framingRequested_ = true;
