@@ -335,6 +335,25 @@ TEST(CurveEditor, CopyPasteWithAnOffsetIsTheCorePasteAcrossChannels) {
   EXPECT_EQ(curveIn(doc, kAge), before.channels[1].curve) << "pasted at its own place";
 }
 
+TEST(CurveEditor, ExtrapolationOfTheShownChannelsIsTheCoreCommand) {
+  ViewerDocument doc = makeDocument();
+  const Scene before = doc.scene();
+  CurveEditor e;
+  e.show({kJaw, kAge, kProcerus});  // procerus has no keys: skipped
+  ASSERT_TRUE(e.setExtrapolation(doc, Extrapolation::Cyclic).ok());
+  Curve jaw = before.channels[0].curve, age = before.channels[1].curve;
+  ASSERT_TRUE(setExtrapolation(Extrapolation::Cyclic)->apply(jaw).ok());
+  ASSERT_TRUE(setExtrapolation(Extrapolation::Cyclic)->apply(age).ok());
+  EXPECT_EQ(curveIn(doc, kJaw), jaw);
+  EXPECT_EQ(curveIn(doc, kAge), age);
+  EXPECT_EQ(doc.scene().findChannel(kProcerus), nullptr);
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.scene(), before);
+  e.show({kProcerus});
+  EXPECT_FALSE(e.setExtrapolation(doc, Extrapolation::Linear).ok());
+  EXPECT_EQ(doc.scene(), before);
+}
+
 TEST(CurveEditor, DeleteAcrossChannelsIsOneUndo) {
   ViewerDocument doc = makeDocument();
   const Scene before = doc.scene();

@@ -231,6 +231,11 @@ TEST_F(Timeline, ScriptEditsAreTheCoreCommandsAndUndoIsExact) {
   ASSERT_TRUE(run("curve-shortcut delete").ok);
   ASSERT_TRUE(deleteKeys({5, 6})->apply(jaw).ok());
   EXPECT_EQ(doc().scene(), expected);
+  // Extrapolation of both shown channels.
+  ASSERT_TRUE(run("extrapolation linear").ok);
+  ASSERT_TRUE(setExtrapolation(Extrapolation::Linear)->apply(jaw).ok());
+  ASSERT_TRUE(setExtrapolation(Extrapolation::Linear)->apply(procerus).ok());
+  EXPECT_EQ(doc().scene(), expected);
 
   // Saved and reloaded: the same curves.
   const std::filesystem::path path = tempDir() / "edited.mimic";
@@ -238,8 +243,8 @@ TEST_F(Timeline, ScriptEditsAreTheCoreCommandsAndUndoIsExact) {
   Expected<Scene> loaded = loadScene(path);
   ASSERT_TRUE(loaded.ok()) << loaded.error().message;
   EXPECT_EQ(loaded->channels, expected.channels);
-  // Each edit was one undo entry (copy is none): nine undos restore the scene bit for bit.
-  for (int i = 0; i < 9; ++i) ASSERT_TRUE(doc().undo()) << i;
+  // Each edit was one undo entry (copy is none): ten undos restore the scene bit for bit.
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(doc().undo()) << i;
   EXPECT_EQ(doc().scene(), testScene());
   EXPECT_FALSE(doc().canUndo());
 }

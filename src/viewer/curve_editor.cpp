@@ -324,6 +324,14 @@ Status CurveEditor::setHandleType(ViewerDocument& doc, HandleSides sides, Handle
   return doc.editCurves(std::string("Handles ") + toString(type), std::move(changes));
 }
 
+Status CurveEditor::setExtrapolation(ViewerDocument& doc, Extrapolation mode) {
+  std::vector<ViewerDocument::CurveChange> changes;
+  for (const ChannelTarget& t : shown_)
+    if (doc.scene().findChannel(t)) changes.push_back({t, mimic::setExtrapolation(mode)});
+  if (changes.empty()) return Error{"extrapolation: no shown channel has keys"};
+  return doc.editCurves(std::string("Extrapolation ") + toString(mode), std::move(changes));
+}
+
 Status CurveEditor::moveHandle(ViewerDocument& doc, KeyRef key, HandleSide side,
                                glm::dvec2 position) {
   prune(doc);

@@ -96,6 +96,9 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"selection-interpolation",
        {"constant|linear|bezier:w"},
        "set the interpolation of the selected keys"},
+      {"extrapolation",
+       {"constant|linear|cyclic:w"},
+       "set the extrapolation of the shown channels"},
       {"copy-keys", {}, "copy the selected keys (Ctrl+C)"},
       {"paste-keys", {"FRAME:n"}, "paste the copied keys, the earliest at FRAME"},
       {"frame-keys", {"all|selected:w"}, "fit the curve editor to all / the selected keys"},
@@ -297,6 +300,7 @@ Status checkLine(const std::vector<std::string>& words) {
   if (words[0] == "drag-handle") word = oneOf(3, {"left", "right"});
   if (words[0] == "selection-interpolation") word = oneOf(1, {"constant", "linear", "bezier"});
   if (words[0] == "frame-keys") word = oneOf(1, {"all", "selected"});
+  if (words[0] == "extrapolation") word = oneOf(1, {"constant", "linear", "cyclic"});
   if (words[0] == "curve-shortcut" && !curveShortcutFromString(words[1]))
     word = Error{"curve-shortcut: unknown shortcut '" + words[1] +
                  "' (select-all, select-none, frame-all, frame-selected, delete, copy, paste)"};
@@ -502,6 +506,8 @@ std::optional<std::optional<ActionError>> Runner::runCurveAction(
   }
   if (a == "selection-interpolation")
     return refused(editor.setInterpolation(doc, *interpolationFromString(w[1])));
+  if (a == "extrapolation")
+    return refused(editor.setExtrapolation(doc, *extrapolationFromString(w[1])));
   if (a == "copy-keys") return refused(editor.copy(doc));
   if (a == "paste-keys") return refused(editor.paste(doc, num(1) / fps));
   if (a == "frame-keys") {

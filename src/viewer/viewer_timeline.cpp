@@ -36,6 +36,7 @@ int labelStep(double pixelsPerFrame) {
 }
 
 const char* kInterpolations[] = {"constant", "linear", "bezier"};
+const char* kExtrapolations[] = {"constant", "linear", "cyclic"};
 const char* kHandleTypes[] = {"free", "aligned", "vector", "auto", "auto-clamped"};
 
 ImVec2 im(glm::vec2 p) {
@@ -221,6 +222,17 @@ void Viewer::drawCurveEditor(float width, float height) {
   ImGui::BeginDisabled(!editor.hasClipboard());
   if (ImGui::Button("Paste")) report(editor.paste(document_, document_.time()));
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Paste at the playhead (Ctrl+V)");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  const Curve* firstCurve = nullptr;
+  for (const Curve* c : curves)
+    if (c && !firstCurve) firstCurve = c;
+  int extrapolation = firstCurve ? int(firstCurve->extrapolation) : -1;
+  ImGui::BeginDisabled(!firstCurve);
+  ImGui::SetNextItemWidth(82.0f);
+  if (ImGui::Combo("##extrapolation", &extrapolation, kExtrapolations, 3))
+    report(editor.setExtrapolation(document_, Extrapolation(extrapolation)));
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Extrapolation of the shown channels");
   ImGui::EndDisabled();
   ImGui::SameLine();
   if (editor.shown().size() == 1)

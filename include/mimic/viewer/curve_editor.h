@@ -94,6 +94,8 @@ class CurveEditor {
   Status setKeyValue(ViewerDocument& doc, double value);  // the active key's value
   Status setInterpolation(ViewerDocument& doc, Interpolation mode);
   Status setHandleType(ViewerDocument& doc, HandleSides sides, HandleType type);
+  // The extrapolation of every shown channel that has keys.
+  Status setExtrapolation(ViewerDocument& doc, Extrapolation mode);
   Status moveHandle(ViewerDocument& doc, KeyRef key, HandleSide side, glm::dvec2 position);
   Status deleteSelection(ViewerDocument& doc);
   Status copy(const ViewerDocument& doc);
