@@ -141,6 +141,21 @@ TEST_F(ViewerTransfer, APointPlacedOnScreenLandsWhereTheRayMeetsTheFace) {
   EXPECT_LT(glm::length(*back - whole), 0.02f);
   EXPECT_LT(panel().session()->bvh().closestPoint(clicked).distance, 1e-3);
   EXPECT_LT(glm::length(clicked - nasion), 2.0);  // within a pixel or so of the landmark
+
+  // A drag from a placed point moves it over the surface; one undo puts it back.
+  const glm::dvec3 tip = *panel().session()->position("nose_tip");
+  const glm::vec2 from = glm::floor(*windowPixelOf(tip));
+  const glm::vec2 to = from + glm::vec2(12.0f, 20.0f);
+  ASSERT_TRUE(script("drag " + std::to_string(from.x) + " " + std::to_string(from.y) + " " +
+                     std::to_string(to.x) + " " + std::to_string(to.y))
+                  .ok);
+  EXPECT_EQ(panel().selected(), "nose_tip");
+  const glm::dvec3 dragged = *panel().session()->position("nose_tip");
+  EXPECT_LT(glm::length(*windowPixelOf(dragged) - to), 0.02f);
+  EXPECT_LT(panel().session()->bvh().closestPoint(dragged).distance, 1e-3);
+  EXPECT_GT(glm::length(dragged - tip), 3.0);
+  EXPECT_TRUE(script("undo").ok);
+  EXPECT_EQ(*panel().session()->position("nose_tip"), tip);
 }
 
 TEST_F(ViewerTransfer, TheViewersTransferIsTheLibrarysAndTheCli) {

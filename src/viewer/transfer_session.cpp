@@ -129,12 +129,19 @@ void TransferSession::commit(Placements next, fs::path file) {
   ++revision_;
 }
 
-Status TransferSession::place(const std::string& id, const glm::dvec3& p) {
+Status TransferSession::place(const std::string& id, const glm::dvec3& p, bool continuing) {
   const std::vector<std::string>& ids = pointIds();
   if (std::find(ids.begin(), ids.end(), id) == ids.end())
     return Error{"unknown characteristic point '" + id + "'"};
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
     return Error{"characteristic point '" + id + "': position is not finite"};
+  if (continuing && !undo_.empty() && placed_.count(id)) {
+    placed_[id] = p;
+    landmarksFile_.clear();
+    redo_.clear();
+    ++revision_;
+    return {};
+  }
   Placements next = placed_;
   next[id] = p;
   commit(std::move(next), {});

@@ -383,6 +383,7 @@ void Viewer::handleViewportInput() {
       if (ImGui::IsMouseClicked(b)) {
         ui.dragButton = b;
         ui.dragMoved = false;
+        if (b == ImGuiMouseButton_Left && !io.KeyShift) (void)transfer_->beginDrag({m.x, m.y});
       }
     if (io.MouseWheel != 0.0f) camera_.zoom(io.MouseWheel);
   }
@@ -392,7 +393,9 @@ void Viewer::handleViewportInput() {
     if (ImGui::IsMouseDragging(b, 3.0f)) ui.dragMoved = true;
     if (ui.dragMoved && (d.x != 0.0f || d.y != 0.0f)) {
       const bool pan = b == ImGuiMouseButton_Middle || (b == ImGuiMouseButton_Left && io.KeyShift);
-      if (pan)
+      if (transfer_->dragging())
+        transfer_->dragTo({m.x, m.y});
+      else if (pan)
         camera_.pan(d.x, d.y, float(layout_.viewportHeight));
       else if (b == ImGuiMouseButton_Left)
         camera_.orbit(d.x, d.y);
@@ -400,7 +403,9 @@ void Viewer::handleViewportInput() {
         camera_.zoom(-d.y * 0.05f);
     }
     if (ImGui::IsMouseReleased(b)) {
-      if (!ui.dragMoved && b == ImGuiMouseButton_Left) {
+      if (transfer_->dragging()) {
+        transfer_->endDrag();
+      } else if (!ui.dragMoved && b == ImGuiMouseButton_Left) {
         if (transfer_->placing())
           transfer_->click({m.x, m.y});
         else

@@ -189,8 +189,11 @@ void Viewer::drawRecoveryPopup() {
   if (f.recoverable.empty()) return;
   // Not modal: the scene stays usable (and scripts' clicks reach the panels) until answered.
   const ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos(ImVec2(0.5f * io.DisplaySize.x, 0.35f * io.DisplaySize.y),
-                          ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  // In the viewport's top right corner, clear of the face and the panels.
+  (void)io;
+  ImGui::SetNextWindowPos(ImVec2(float(layout_.viewportX + layout_.viewportWidth) - 8.0f,
+                                 float(layout_.viewportY) + 8.0f),
+                          ImGuiCond_Always, ImVec2(1.0f, 0.0f));
   ImGui::Begin("Recover unsaved changes", nullptr,
                ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse |
                    ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoMove);

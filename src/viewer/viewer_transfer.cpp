@@ -206,24 +206,35 @@ void TransferPanel::setPlacing(bool on) {
   if (placing() && !was) viewer_.frameAll();
 }
 
+// The camera the viewport draws with while placing (Viewer::drawViewport with viewBox()).
+Camera TransferPanel::viewportCamera() const {
+  const Aabb box = boundingBox(session_->face().positions);
+  const OrbitCamera& oc = viewer_.camera_;
+  const float radius = 0.5f * glm::length(box.size()) + glm::length(oc.target - box.center());
+  return oc.toCamera(radius);
+}
+
+std::optional<glm::dvec3> TransferPanel::surfaceAt(glm::vec2 windowPixel) const {
+  const ViewerLayout& l = viewer_.layout();
+  const glm::dvec2 pixel(windowPixel.x - float(l.viewportX), windowPixel.y - float(l.viewportY));
+  if (pixel.x < 0 || pixel.y < 0 || pixel.x >= l.viewportWidth || pixel.y >= l.viewportHeight)
+    return std::nullopt;
+  const std::optional<RayHit> hit =
+      pickSurface(session_->bvh(), viewportCamera(), l.viewportWidth, l.viewportHeight, pixel);
+  if (!hit) return std::nullopt;
+  return hit->point;
+}
+
 Status TransferPanel::placeAtScreen(const std::string& id, glm::vec2 windowPixel) {
   if (!session_) return fail(Error{"load a face mesh first"});
   const std::string which = id.empty() ? selected_ : id;
   if (which.empty()) return fail(Error{"select the point to place in the list"});
-  const ViewerLayout& l = viewer_.layout();
-  const glm::dvec2 pixel(windowPixel.x - float(l.viewportX), windowPixel.y - float(l.viewportY));
-  if (pixel.x < 0 || pixel.y < 0 || pixel.x >= l.viewportWidth || pixel.y >= l.viewportHeight)
-    return fail(Error{"(" + std::to_string(int(windowPixel.x)) + ", " +
-                      std::to_string(int(windowPixel.y)) + ") is outside the viewport"});
-  // The camera the viewport draws with (Viewer::drawViewport).
-  const Aabb box = boundingBox(session_->face().positions);
-  const OrbitCamera& oc = viewer_.camera();
-  const float radius = 0.5f * glm::length(box.size()) + glm::length(oc.target - box.center());
-  const std::optional<RayHit> hit =
-      pickSurface(session_->bvh(), oc.toCamera(radius), l.viewportWidth, l.viewportHeight, pixel);
-  if (!hit) return fail(Error{which + ": the click missed the face"});
+  const std::optional<glm::dvec3> hit = surfaceAt(windowPixel);
+  if (!hit)
+    return fail(Error{which + ": the click at (" + std::to_string(int(windowPixel.x)) + ", " +
+                      std::to_string(int(windowPixel.y)) + ") missed the face"});
   if (Status st = select(which); !st) return st;
-  if (Status st = session_->place(which, hit->point); !st) return fail(st);
+  if (Status st = session_->place(which, *hit); !st) return fail(st);
   viewer_.setStatus("placed " + which, false);
   if (id.empty()) selectNextMissing();
   return {};
@@ -247,6 +258,43 @@ Status TransferPanel::removePoint(const std::string& id) {
 
 void TransferPanel::click(glm::vec2 windowPixel) {
   (void)placeAtScreen({}, windowPixel);
+}
+
+bool TransferPanel::beginDrag(glm::vec2 windowPixel) {
+  if (!placing()) return false;
+  const ViewerLayout& l = viewer_.layout();
+  const Camera cam = viewportCamera();
+  const glm::vec2 pixel(windowPixel.x - float(l.viewportX), windowPixel.y - float(l.viewportY));
+  float best = kPickRadiusPixels * kPickRadiusPixels;
+  std::string grabbed;
+  for (const std::string& id : session_->pointIds())
+    if (const std::optional<glm::dvec3> p = session_->position(id))
+      if (const std::optional<glm::vec3> px =
+              projectToPixel(cam, l.viewportWidth, l.viewportHeight, glm::vec3(*p))) {
+        const float d2 =
+            (px->x - pixel.x) * (px->x - pixel.x) + (px->y - pixel.y) * (px->y - pixel.y);
+        if (d2 < best) {
+          best = d2;
+          grabbed = id;
+        }
+      }
+  if (grabbed.empty()) return false;
+  selected_ = grabbed;
+  dragging_ = true;
+  dragMoved_ = false;
+  return true;
+}
+
+void TransferPanel::dragTo(glm::vec2 windowPixel) {
+  if (!dragging_) return;
+  const std::optional<glm::dvec3> hit = surfaceAt(windowPixel);
+  if (!hit) return;  // off the face: the point waits where it was
+  if (session_->place(selected_, *hit, dragMoved_)) dragMoved_ = true;
+}
+
+void TransferPanel::endDrag() {
+  if (dragging_ && dragMoved_) viewer_.setStatus("moved " + selected_, false);
+  dragging_ = false;
 }
 
 bool TransferPanel::undo() {

@@ -76,8 +76,9 @@ class TransferSession {
   // The placed points as Landmarks (mm, requiredPointIds() order); `source` names them.
   Landmarks landmarks() const;
 
-  // Undoable placement edits.
-  Status place(const std::string& id, const glm::dvec3& position);
+  // Undoable placement edits. `continuing`: the same drag as the last place() of this id, so
+  // one undo entry covers the whole drag.
+  Status place(const std::string& id, const glm::dvec3& position, bool continuing = false);
   Status remove(const std::string& id);
   Status loadLandmarks(const std::filesystem::path& path);
   bool undo();

@@ -70,6 +70,13 @@ class TransferPanel {
   // Viewer hooks: the panel (in the left slot), a click in the viewport, the viewport's content.
   void draw(float x, float y, float width, float height);
   void click(glm::vec2 windowPixel);
+  // A left press within the pick radius of a placed point grabs it (and selects it): true when
+  // one was grabbed. Moves place it where the ray meets the face (misses are skipped); the
+  // whole drag is one undo entry.
+  bool beginDrag(glm::vec2 windowPixel);
+  void dragTo(glm::vec2 windowPixel);
+  void endDrag();
+  bool dragging() const { return dragging_; }
   void decorate(RenderScene& scene) const;
 
  private:
@@ -77,9 +84,12 @@ class TransferPanel {
   void afterLoad(TransferSession session, const std::string& what);
   void selectNextMissing();
   void drawReport();
+  Camera viewportCamera() const;
+  std::optional<glm::dvec3> surfaceAt(glm::vec2 windowPixel) const;
 
   Viewer& viewer_;
   bool open_ = false, placing_ = false, pendingSave_ = false;
+  bool dragging_ = false, dragMoved_ = false;
   std::optional<TransferSession> session_;
   bool documentIsResult_ = false;  // the document's face is this session's transfer
   std::string selected_;
