@@ -1,12 +1,17 @@
 #include "mimic/viewer/viewer_script.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
 #include <sstream>
 
 #include "mimic/io/mesh_io.h"
+#include "mimic/mask/mask_edit.h"
 #include "mimic/util/atomic_file.h"
+#include "mimic/viewer/curve_editor.h"
+#include "mimic/viewer/recent_files.h"
+#include "mimic/viewer/viewer_transfer.h"
 
 namespace mimic {
 
@@ -29,7 +34,20 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"age", {"YEARS:n"}, "set the age slider"},
       {"emphasis", {"WRINKLE:w", "VALUE:n"}, "set a wrinkle's emphasis"},
       {"select", {"WRINKLE:w"}, "select a wrinkle (none: clear the selection)"},
-      {"overlay", {"wrinkles|points|wireframe|timings:w", "on|off:b"}, "toggle an overlay"},
+      {"overlay",
+       {"wrinkles|points|wireframe|timings|muscles|forces|cylinder:w", "on|off:b"},
+       "toggle an overlay"},
+      {"mask-edit", {"on|off:b"}, "mask editing: control points show and drag"},
+      {"select-point", {"I:i", "J:i"}, "select control point (I, J) (-1 -1: none)"},
+      {"move-point", {"I:i", "J:i", "DX:n", "DY:n", "DZ:n"}, "move a control point by mm"},
+      {"drag-point", {"I:i", "J:i", "X:n", "Y:n"}, "drag a control point to window pixel (X, Y)"},
+      {"rename-wrinkle", {"WRINKLE:w", "NEW:w"}, "rename a wrinkle of the mask"},
+      {"delete-wrinkle", {"WRINKLE:w"}, "delete a wrinkle of the mask"},
+      {"add-wrinkle",
+       {"ID:w", "u|v:w", "LINE:i", "FROM:i", "TO:i", "[symmetric|asymmetric]:w"},
+       "add a wrinkle along knot line LINE from knot FROM to TO"},
+      {"insert-knot", {"u|v:w", "AT:n"}, "insert a knot line of the mask at parameter AT"},
+      {"mask-emphasis", {"WRINKLE:w", "VALUE:n"}, "set a wrinkle's emphasis in the mask"},
       {"camera", {"YAW:n", "PITCH:n"}, "look from this direction and frame the face"},
       {"orbit", {"DX:n", "DY:n"}, "orbit as a left drag of (DX, DY) pixels does"},
       {"pan", {"DX:n", "DY:n"}, "pan as a middle drag of (DX, DY) pixels does"},
@@ -37,7 +55,9 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"frame-all", {}, "frame the face (the F key)"},
       {"frame", {"N:i"}, "move the playhead to frame N"},
       {"step", {"N:i"}, "step the playhead N frames (negative: back)"},
-      {"play", {"N:i"}, "play N frames in real time, then pause"},
+      {"play",
+       {"N:i", "[SECONDS]:n"},
+       "draw N frames while playing, each SECONDS of real time (default 1 / fps)"},
       {"loop", {"on|off:b"}, "loop playback over the frame range"},
       {"key", {"[TARGET]:t", "[VALUE]:n"}, "key every changed slider, or TARGET at the playhead"},
       {"move-key",
@@ -51,15 +71,70 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"select-keys",
        {"INDEX:i", "[INDEX]:i", "[INDEX]:i", "[INDEX]:i"},
        "select keys of the shown channel"},
+      {"channels",
+       {"TARGET:t", "[TARGET]:t", "[TARGET]:t", "[TARGET]:t"},
+       "show several channels in the curve editor"},
+      {"select-key",
+       {"TARGET:t", "FRAME:n", "[add|toggle]:w"},
+       "select the key of a shown channel at FRAME (as a click, Shift+click)"},
+      {"select-box",
+       {"FRAME0:n", "VALUE0:n", "FRAME1:n", "VALUE1:n", "[add|toggle]:w"},
+       "select the keys inside a box (as a drag on empty space)"},
+      {"select-all", {}, "select every key of the shown channels (A)"},
+      {"select-none", {}, "clear the key selection (Alt+A)"},
+      {"move-selection",
+       {"DFRAMES:n", "DVALUE:n", "[nosnap]:w"},
+       "move the selected keys (the earliest snaps to a frame)"},
+      {"key-frame", {"FRAME:n"}, "numeric entry: move the active key to FRAME"},
+      {"key-value", {"VALUE:n"}, "numeric entry: set the active key's value"},
+      {"handle-type",
+       {"free|aligned|vector|auto|auto-clamped:w", "[left|right|both]:w"},
+       "set the handle type of the selected keys"},
+      {"drag-handle",
+       {"TARGET:t", "FRAME:n", "left|right:w", "DFRAMES:n", "DVALUE:n"},
+       "drag a handle of the key at FRAME by (DFRAMES, DVALUE)"},
+      {"selection-interpolation",
+       {"constant|linear|bezier:w"},
+       "set the interpolation of the selected keys"},
+      {"extrapolation",
+       {"constant|linear|cyclic:w"},
+       "set the extrapolation of the shown channels"},
+      {"copy-keys", {}, "copy the selected keys (Ctrl+C)"},
+      {"paste-keys", {"FRAME:n"}, "paste the copied keys, the earliest at FRAME"},
+      {"frame-keys", {"all|selected:w"}, "fit the curve editor to all / the selected keys"},
+      {"curve-shortcut",
+       {"NAME:w"},
+       "a curve editor shortcut: select-all select-none frame-all frame-selected delete copy "
+       "paste"},
       {"range", {"START:i", "END:i"}, "set the scene's frame range"},
+      {"transfer-panel", {"on|off:b"}, "open or close the transfer panel (File > Transfer)"},
+      {"face",
+       {"PATH:p", "[UNITS]:w"},
+       "transfer: load a face mesh (units mm, cm, m or mm per unit)"},
+      {"face-of-scene", {"PATH:p"}, "transfer: the face and points of a transferred scene"},
+      {"landmark",
+       {"ID:w", "X:n", "Y:n", "[Z]:n"},
+       "transfer: place a point where window pixel (X, Y) sees the face, or with Z on the "
+       "surface nearest (X, Y, Z) mm"},
+      {"remove-landmark", {"ID:w"}, "transfer: remove a placed point"},
+      {"landmarks",
+       {"load|save:w", "PATH:p"},
+       "transfer: load or save the points as landmarks JSON"},
+      {"placing", {"on|off:b"}, "transfer: clicks on the face place the selected point"},
+      {"transfer", {}, "transfer: run (after the first run: rerun from the last state)"},
+      {"recent", {}, "print File > Open Recent's list (missing files marked)"},
+      {"open-recent", {"N:i"}, "File > Open Recent's Nth file (1: the most recent)"},
+      {"autosave", {}, "write the autosave now (when there are unsaved changes)"},
+      {"recover", {"yes|no:w"}, "answer the recovery prompt: recover the autosave or discard it"},
       {"undo", {}, "undo the last edit"},
       {"redo", {}, "redo"},
       {"frames", {"N:i"}, "draw N frames, each advancing the skin by the frame time"},
       {"settle", {}, "simulate the skin to rest under the current pose"},
       {"click", {"X:n", "Y:n"}, "left click at window pixel (X, Y)"},
       {"drag",
-       {"X0:n", "Y0:n", "X1:n", "Y1:n", "[left|middle|right]:w"},
-       "drag with a mouse button"},
+       {"X0:n", "Y0:n", "X1:n", "Y1:n", "[left|middle|right]:w", "[hold]:w"},
+       "drag with a mouse button (hold: keep it down until `release`, for a screenshot)"},
+      {"release", {}, "release the button a `drag ... hold` keeps down"},
       {"open", {"PATH:p"}, "open a scene, as File > Open (a bad file goes to the status line)"},
       {"save", {"[PATH]:p"}, "save the scene (to PATH: save as)"},
       {"quit", {}, "quit as the window's close button (prompts on unsaved changes)"},
@@ -178,13 +253,58 @@ Status checkLine(const std::vector<std::string>& words) {
       words[3] != "bezier")
     return Error{"interpolation: mode '" + words[3] + "' must be constant, linear or bezier"};
   if (words[0] == "overlay" && words[1] != "wrinkles" && words[1] != "points" &&
-      words[1] != "wireframe" && words[1] != "timings")
-    return Error{"overlay: '" + words[1] + "' must be wrinkles, points, wireframe or timings"};
-  if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
+      words[1] != "wireframe" && words[1] != "timings" && words[1] != "muscles" &&
+      words[1] != "forces" && words[1] != "cylinder")
+    return Error{"overlay: '" + words[1] +
+                 "' must be wrinkles, points, wireframe, timings, muscles, forces or cylinder"};
+  if ((words[0] == "add-wrinkle" || words[0] == "insert-knot") &&
+      words[words[0] == "add-wrinkle" ? 2 : 1] != "u" &&
+      words[words[0] == "add-wrinkle" ? 2 : 1] != "v")
+    return Error{words[0] + ": the axis must be u or v"};
+  if (words[0] == "add-wrinkle" && given == 6 && words[6] != "symmetric" &&
+      words[6] != "asymmetric")
+    return Error{"add-wrinkle: kind '" + words[6] + "' must be symmetric or asymmetric"};
+  if (words[0] == "drag" && given == 6 && words[6] != "hold")
+    return Error{"drag: the sixth word must be 'hold', got '" + words[6] + "'"};
+  if (words[0] == "drag" && given >= 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
+  if (words[0] == "recover" && words[1] != "yes" && words[1] != "no")
+    return Error{"recover: '" + words[1] + "' must be yes or no"};
+  if (words[0] == "landmarks" && words[1] != "load" && words[1] != "save")
+    return Error{"landmarks: '" + words[1] + "' must be load or save"};
   if ((words[0] == "frames" || words[0] == "play") && *parseInt(words[1]) < 0)
     return Error{words[0] + ": N must be >= 0"};
+  if (words[0] == "play" && given == 2 && !(*parseNumber(words[2]) >= 0.0))
+    return Error{"play: SECONDS must be >= 0"};
+  const auto oneOf = [&](size_t i, std::initializer_list<const char*> allowed) -> Status {
+    if (i > given) return {};
+    std::string list;
+    for (const char* a : allowed) {
+      if (words[i] == a) return {};
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    return Error{words[0] + ": '" + words[i] + "' must be one of " + list};
+  };
+  Status word;
+  if (words[0] == "select-key") word = oneOf(3, {"add", "toggle"});
+  if (words[0] == "select-box") word = oneOf(5, {"add", "toggle"});
+  if (words[0] == "move-selection") word = oneOf(3, {"nosnap"});
+  if (words[0] == "handle-type") {
+    if (!handleTypeFromString(words[1]))
+      word = Error{"handle-type: '" + words[1] +
+                   "' must be one of free, aligned, vector, auto, auto-clamped"};
+    else
+      word = oneOf(2, {"left", "right", "both"});
+  }
+  if (words[0] == "drag-handle") word = oneOf(3, {"left", "right"});
+  if (words[0] == "selection-interpolation") word = oneOf(1, {"constant", "linear", "bezier"});
+  if (words[0] == "frame-keys") word = oneOf(1, {"all", "selected"});
+  if (words[0] == "extrapolation") word = oneOf(1, {"constant", "linear", "cyclic"});
+  if (words[0] == "curve-shortcut" && !curveShortcutFromString(words[1]))
+    word = Error{"curve-shortcut: unknown shortcut '" + words[1] +
+                 "' (select-all, select-none, frame-all, frame-selected, delete, copy, paste)"};
+  if (!word) return word;
   return {};
 }
 
@@ -202,10 +322,12 @@ class Runner {
   std::optional<ActionError> run(const std::vector<std::string>& w);
 
  private:
-  Status drawFrame(double elapsed, const OffscreenMouse& mouse = {}) {
+  Status drawFrame(double elapsed, const OffscreenMouse& mouse) {
     ++summary_.framesDrawn;
     return host_.frame(elapsed, mouse);
   }
+  // A frame with the mouse where a held drag left it, else outside the window.
+  Status drawFrame(double elapsed) { return drawFrame(elapsed, held_ ? *held_ : OffscreenMouse{}); }
   void log(const std::string& line) {
     if (options_.log) options_.log(line);
   }
@@ -217,15 +339,32 @@ class Runner {
     if (st) return std::nullopt;
     return ActionError{st.error().message, false};
   }
-  std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button);
+  std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button,
+                                  bool hold = false);
+  std::optional<ActionError> release();
+  // The mask editor's actions; nullopt when `w` is not one of them.
+  std::optional<std::optional<ActionError>> runMaskAction(const std::vector<std::string>& w);
+  std::optional<std::optional<ActionError>> runCurveAction(const std::vector<std::string>& w);
 
   OffscreenViewer& host_;
   Viewer& viewer_;
   const ScriptOptions& options_;
   ScriptSummary& summary_;
+  std::optional<OffscreenMouse> held_;  // a drag held down
 };
 
-std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button) {
+std::optional<ActionError> Runner::release() {
+  if (!held_) return std::nullopt;
+  OffscreenMouse m = *held_;
+  held_.reset();
+  for (bool& b : m.down) b = false;
+  if (auto e = failed(drawFrame(0.0, m))) return e;
+  return failed(drawFrame(0.0, OffscreenMouse{}));
+}
+
+std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button,
+                                        bool hold) {
+  if (auto e = release()) return e;
   OffscreenMouse m;
   m.x = x0;
   m.y = y0;
@@ -239,10 +378,147 @@ std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, 
     m.y = y0 + (y1 - y0) * float(i) / kSteps;
     if (auto e = failed(drawFrame(0.0, m))) return e;
   }
+  if (hold) {
+    held_ = m;
+    return std::nullopt;
+  }
   m.down[button] = false;
   if (auto e = failed(drawFrame(0.0, m))) return e;
   m.x = m.y = -1.0f;
   return failed(drawFrame(0.0, m));
+}
+
+std::optional<std::optional<ActionError>> Runner::runMaskAction(const std::vector<std::string>& w) {
+  ViewerDocument& doc = viewer_.document();
+  const std::string& a = w[0];
+  auto num = [&](size_t i) { return *parseNumber(w[i]); };
+  auto integer = [&](size_t i) { return *parseInt(w[i]); };
+  auto wrinkle = [&](const std::string& id) -> std::optional<ActionError> {
+    if (doc.mask().findWrinkle(id)) return std::nullopt;
+    return ActionError{"unknown wrinkle '" + id + "'"};
+  };
+  if (a == "mask-edit") {
+    viewer_.setMaskEditing(w[1] == "on");
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-point") return refused(viewer_.selectControlPoint(integer(1), integer(2)));
+  if (a == "move-point") {
+    const ControlGrid& g = doc.mask().grid;
+    const int i = integer(1), j = integer(2);
+    if (auto e = refused(viewer_.selectControlPoint(i, j))) return e;
+    return refused(viewer_.moveControlPoint(i, j, g.at(i, j) + glm::dvec3(num(3), num(4), num(5))));
+  }
+  if (a == "drag-point")
+    return refused(
+        viewer_.dragControlPointTo(integer(1), integer(2), float(num(3)), float(num(4))));
+  if (a == "rename-wrinkle") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(renameWrinkle(w[1], w[2])));
+  }
+  if (a == "delete-wrinkle") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(deleteWrinkle(w[1])));
+  }
+  if (a == "mask-emphasis") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(setWrinkleEmphasis(w[1], num(2))));
+  }
+  if (a == "add-wrinkle") {
+    Wrinkle wr;
+    wr.id = w[1];
+    wr.axis = w[2] == "u" ? IsoAxis::U : IsoAxis::V;
+    wr.line = integer(3);
+    wr.from = integer(4);
+    wr.to = integer(5);
+    wr.kind = w.size() == 7 && w[6] == "asymmetric" ? BulgeKind::Asymmetric : BulgeKind::Symmetric;
+    return refused(doc.editMask(addWrinkle(wr)));
+  }
+  if (a == "insert-knot")
+    return refused(doc.editMask(insertKnotLine(w[1] == "u" ? IsoAxis::U : IsoAxis::V, num(2))));
+  return std::nullopt;
+}
+
+// The curve editor's actions; nullopt when `w` is not one of them.
+std::optional<std::optional<ActionError>> Runner::runCurveAction(
+    const std::vector<std::string>& w) {
+  ViewerDocument& doc = viewer_.document();
+  CurveEditor& editor = viewer_.curveEditor();
+  const std::string& a = w[0];
+  auto num = [&](size_t i) { return *parseNumber(w[i]); };
+  auto target = [&](size_t i) { return *channelTargetFromString(w[i]); };
+  auto mode = [&](size_t i) {
+    return w.size() <= i   ? SelectMode::Replace
+           : w[i] == "add" ? SelectMode::Add
+                           : SelectMode::Toggle;
+  };
+  const double fps = doc.scene().fps;
+  if (a == "channels") {
+    std::vector<ChannelTarget> targets;
+    for (size_t i = 1; i < w.size(); ++i) {
+      if (!doc.scene().findChannel(target(i)))
+        return ActionError{w[i] + " has no channel (no keys)"};
+      targets.push_back(target(i));
+    }
+    editor.show(std::move(targets));
+    // Draw once so the editor frames the channels as the panel does.
+    return failed(drawFrame(0.0));
+  }
+  if (a == "select-key") return refused(editor.selectFrames(doc, target(1), {num(2)}, mode(3)));
+  if (a == "select-box") {
+    // Through the drawn editor's pixels, as a mouse box does.
+    const CurveView& view = viewer_.curveView();
+    const glm::vec2 p0 = view.toPixel({num(1) / fps, num(2)});
+    const glm::vec2 p1 = view.toPixel({num(3) / fps, num(4)});
+    editor.select(keysInBox(view, editor.curves(doc), p0, p1), mode(5));
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-all") {
+    editor.selectAll(doc);
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-none") {
+    editor.selectNone();
+    return std::optional<ActionError>{};
+  }
+  if (a == "move-selection")
+    return refused(editor.moveSelection(doc, num(1) / fps, num(2), w.size() < 4));
+  if (a == "key-frame") return refused(editor.setKeyFrame(doc, num(1)));
+  if (a == "key-value") return refused(editor.setKeyValue(doc, num(1)));
+  if (a == "handle-type") {
+    const HandleSides sides = w.size() < 3 || w[2] == "both" ? HandleSides::Both
+                              : w[2] == "left"               ? HandleSides::Left
+                                                             : HandleSides::Right;
+    return refused(editor.setHandleType(doc, sides, *handleTypeFromString(w[1])));
+  }
+  if (a == "drag-handle") {
+    const ChannelTarget t = target(1);
+    const std::vector<ChannelTarget>& shown = editor.shown();
+    const auto it = std::find(shown.begin(), shown.end(), t);
+    if (it == shown.end()) return ActionError{w[1] + " is not shown in the curve editor"};
+    const Channel* channel = doc.scene().findChannel(t);
+    std::optional<size_t> key;
+    for (size_t k = 0; channel && k < channel->curve.keys.size(); ++k)
+      if (std::abs(channel->curve.keys[k].time * fps - num(2)) <= 1e-6) key = k;
+    if (!key) return ActionError{w[1] + " has no key at frame " + w[2]};
+    const HandleSide side = w[3] == "left" ? HandleSide::Left : HandleSide::Right;
+    const glm::dvec2 to = channel->curve.keys[*key].handle(side) + glm::dvec2(num(4) / fps, num(5));
+    return refused(editor.moveHandle(doc, {size_t(it - shown.begin()), *key}, side, to));
+  }
+  if (a == "selection-interpolation")
+    return refused(editor.setInterpolation(doc, *interpolationFromString(w[1])));
+  if (a == "extrapolation")
+    return refused(editor.setExtrapolation(doc, *extrapolationFromString(w[1])));
+  if (a == "copy-keys") return refused(editor.copy(doc));
+  if (a == "paste-keys") return refused(editor.paste(doc, num(1) / fps));
+  if (a == "frame-keys") {
+    if (w[1] == "all")
+      editor.frameAll(doc);
+    else
+      editor.frameSelected(doc);
+    return std::optional<ActionError>{};
+  }
+  if (a == "curve-shortcut") return refused(editor.run(doc, *curveShortcutFromString(w[1])));
+  return std::nullopt;
 }
 
 std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
@@ -276,9 +552,13 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     (w[1] == "wrinkles"    ? o.wrinkles
      : w[1] == "points"    ? o.points
      : w[1] == "wireframe" ? o.wireframe
+     : w[1] == "muscles"   ? o.muscles
+     : w[1] == "forces"    ? o.forces
+     : w[1] == "cylinder"  ? o.cylinder
                            : o.timings) = on;
     return std::nullopt;
   }
+  if (auto handled = runMaskAction(w)) return *handled;
   if (a == "camera") {
     if (std::abs(num(2)) >= 89.0) return ActionError{"camera: pitch must be within (-89, 89)"};
     viewer_.camera().yawDegrees = float(num(1));
@@ -319,8 +599,9 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return std::nullopt;
   }
   if (a == "play") {
-    // Real time at the scene's rate: each drawn frame is one scene frame long.
-    const double frameTime = 1.0 / doc.scene().fps;
+    // Each drawn frame takes SECONDS of the (script's) clock; by default one scene frame, so
+    // every frame is shown; longer ones drop frames as a slow machine would.
+    const double frameTime = w.size() == 3 ? num(2) : 1.0 / doc.scene().fps;
     viewer_.setPlaying(true);
     for (int i = 0; i < integer(1) && viewer_.playing(); ++i)
       if (auto e = failed(drawFrame(frameTime))) return e;
@@ -364,12 +645,65 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return refused(viewer_.selectKeys(keys));
   }
   if (a == "range") return refused(doc.setFrameRange(integer(1), integer(2)));
+  if (auto e = runCurveAction(w)) return *e;
+  TransferPanel& transfer = viewer_.transferPanel();
+  // Transfer actions behave as the panel does: an error goes to the status line (and the log)
+  // and the script carries on, so a test can check what the user would read.
+  auto toStatus = [&](const Status& st) -> std::optional<ActionError> {
+    if (!st) log("status: " + viewer_.status());
+    return std::nullopt;
+  };
+  if (a == "transfer-panel") {
+    transfer.setOpen(w[1] == "on");
+    return std::nullopt;
+  }
+  if (a == "face") return toStatus(transfer.loadFace(w[1], w.size() == 3 ? w[2] : "mm"));
+  if (a == "face-of-scene") return toStatus(transfer.loadScene(w[1]));
+  if (a == "landmark") {
+    if (!transfer.session()) return toStatus(transfer.placeNear(w[1], {}));
+    if (w.size() == 5) return toStatus(transfer.placeNear(w[1], {num(2), num(3), num(4)}));
+    // As a click: draw a frame first so the layout and camera are those on screen.
+    if (auto e = failed(drawFrame(0.0))) return e;
+    return toStatus(transfer.placeAtScreen(w[1], {float(num(2)), float(num(3))}));
+  }
+  if (a == "remove-landmark") return toStatus(transfer.removePoint(w[1]));
+  if (a == "landmarks")
+    return toStatus(w[1] == "load" ? transfer.loadLandmarks(w[2]) : transfer.saveLandmarks(w[2]));
+  if (a == "placing") {
+    transfer.setPlacing(w[1] == "on");
+    return std::nullopt;
+  }
+  if (a == "transfer") return toStatus(transfer.run());
+  if (a == "recent") {
+    const std::vector<std::filesystem::path>& files = viewer_.recentFiles().files();
+    for (size_t i = 0; i < files.size(); ++i) {
+      std::error_code ec;
+      log("recent " + std::to_string(i + 1) + ": " + files[i].string() +
+          (std::filesystem::exists(files[i], ec) ? "" : " (missing)"));
+    }
+    if (files.empty()) log("recent: none");
+    return std::nullopt;
+  }
+  if (a == "open-recent") {
+    if (integer(1) < 1) return ActionError{"open-recent: N must be >= 1"};
+    return toStatus(viewer_.openRecent(size_t(integer(1) - 1)));
+  }
+  if (a == "autosave") {
+    Expected<bool> wrote = viewer_.autosaveNow();
+    if (!wrote) return failed(wrote.error());
+    log(*wrote ? "wrote " + viewer_.autosaveFile().string() : "autosave: nothing unsaved");
+    return std::nullopt;
+  }
+  if (a == "recover") {
+    if (!viewer_.recoveryOffered()) return ActionError{"no autosave waits to be recovered"};
+    return failed(viewer_.recover(w[1] == "yes"));
+  }
   if (a == "undo") {
-    if (!doc.undo()) return ActionError{"nothing to undo"};
+    if (transfer.placing() ? !transfer.undo() : !doc.undo()) return ActionError{"nothing to undo"};
     return std::nullopt;
   }
   if (a == "redo") {
-    if (!doc.redo()) return ActionError{"nothing to redo"};
+    if (transfer.placing() ? !transfer.redo() : !doc.redo()) return ActionError{"nothing to redo"};
     return std::nullopt;
   }
   if (a == "frames") {
@@ -386,14 +720,15 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
   if (a == "click") return drag(float(num(1)), float(num(2)), float(num(1)), float(num(2)), 0);
   if (a == "drag") {
     const int button = w.size() < 6 || w[5] == "left" ? 0 : w[5] == "right" ? 1 : 2;
-    return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button);
+    return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button, w.size() == 7);
   }
+  if (a == "release") return release();
   if (a == "open") {
     if (!viewer_.openScene(w[1])) log("status: " + viewer_.status());
     return std::nullopt;
   }
   if (a == "save") {
-    Status st = w.size() == 2 ? doc.saveAs(w[1]) : doc.save();
+    Status st = w.size() == 2 ? viewer_.saveSceneAs(w[1]) : viewer_.saveScene();
     if (!st) return failed(st);
     log("wrote " + doc.path().string());
     return std::nullopt;

@@ -16,9 +16,10 @@
 // playhead moves (scrub, frame step, playback) the face is the scene's frame as FrameEvaluator
 // computes it, the same bytes `mimic render` gets for that frame. A slider edit goes back to
 // live, the live skin taking over the evaluator's state, so the face moves on from where it is.
-// While playing, the playhead advances by whole frames of the scene's fps in real time (looping
-// over the frame range when loop is on); a frame that takes longer to compute is skipped, its
-// skin still simulated (the evaluator warms up over it).
+// While playing, the playhead advances by whole frames of the scene's fps in real time
+// (PlaybackClock; looping over the frame range when loop is on): when a displayed frame takes
+// longer than a scene frame, the frames it overran are dropped, their skin still simulated (the
+// evaluator warms up over them), and the frame-time overlay counts them; the clock never slows.
 //
 // Contract: create() and every later call need the same current OpenGL 3.3 core context (the
 // one the host made); create() makes the ImGui context and its OpenGL3 renderer, and the
@@ -38,15 +39,26 @@
 #include "mimic/render/scene_renderer.h"
 #include "mimic/sim/face_rig.h"
 #include "mimic/util/expected.h"
+#include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/orbit_camera.h"
+#include "mimic/viewer/playback_clock.h"
 #include "mimic/viewer/viewer_document.h"
+#include "mimic/viewer/viewer_mask.h"
 
 namespace mimic {
+
+class TransferPanel;
+class RecentFiles;
+struct ViewerFiles;
 
 struct ViewerOptions {
   int samples = 4;                 // viewport multisampling
   double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
   std::optional<std::filesystem::path> shaderDirectory;
+  // Autosave (autosave.h): every this many seconds of real time with unsaved changes; 0: never.
+  double autosaveSeconds = 60.0;
+  // Where recent.json and the autosaves live; empty: userConfigDirectory(), userStateDirectory().
+  std::filesystem::path configDirectory, stateDirectory;
   Status validate() const;
 };
 
@@ -54,7 +66,10 @@ struct ViewerOverlays {
   bool wrinkles = true;  // isolines coloured by wrinkle, the selected one highlighted
   bool points = true;    // characteristic points
   bool wireframe = false;
-  bool timings = true;  // the frame-time overlay
+  bool timings = true;    // the frame-time overlay
+  bool muscles = false;   // muscle attachments: origin/insertion discs, zone outlines
+  bool forces = false;    // the muscles' force vectors at the current amplitudes
+  bool cylinder = false;  // the cylinder fitted to the rest face
 };
 
 // What the last frame cost (milliseconds of wall time) and how the skin kept up.
@@ -66,6 +81,10 @@ struct ViewerFrameStats {
   bool behind = false;         // this frame simulated less than the time that passed
   double realTimeRatio = 1.0;  // smoothed simulated / elapsed (1 = real time)
   bool unstable = false;       // the solver hit its substep limit
+  // Timeline playback since it last started: scene frames the playhead advanced, and how many
+  // of them were displayed (the others were dropped to keep real time).
+  int playbackAdvanced = 0, playbackShown = 0;
+  int playbackStep = 0;  // frames advanced in this displayed frame
 };
 
 // The panels' layout in pixels for a window size: the viewport is what the panels leave.
@@ -105,10 +124,31 @@ class Viewer {
   void selectWrinkle(int index);
   int selectedWrinkle() const { return selectedWrinkle_; }
 
+  // Mask editing (viewer_mask_panel.cpp). Edits go through the document's history; when the
+  // mask changes the rig is rebuilt from it at the next frame, keeping the view.
+  MaskEditorState& maskEditor() { return maskEditor_; }
+  void setMaskEditing(bool on);
+  // Selects control point (i, j) of the grid (-1, -1: none); an Error outside the grid.
+  Status selectControlPoint(int i, int j);
+  // Moves a control point to `to` (mm), or so that it projects to window pixel (x, y) (in the
+  // plane through it parallel to the screen): one undo entry.
+  Status moveControlPoint(int i, int j, const glm::dvec3& to);
+  Status dragControlPointTo(int i, int j, float x, float y);
+  // What a click at window pixel (x, y) would select (control points only while editing).
+  MaskPick pickAt(float x, float y) const;
+  Camera viewportCamera() const;
+  // The cylinder fitted to the rest face (fitted once per mask revision); empty when the fit
+  // failed (the status line says why).
+  const std::optional<CylinderFitSummary>& fittedCylinder();
+
   // The channel the curve editor shows, and a selection of its keys (an Error for a key it
   // does not have).
   void showChannel(const ChannelTarget& target);
   Status selectKeys(const KeySelection& keys);
+  // The curve editor (several channels, selection, clipboard, its edits) and its geometry as
+  // last drawn (pixels <-> time and value).
+  CurveEditor& curveEditor();
+  const CurveView& curveView() const;
 
   void setPlaying(bool playing);
   bool playing() const { return playing_; }
@@ -128,10 +168,31 @@ class Viewer {
   void requestQuit();
   bool shouldQuit() const { return quit_; }
 
+  // Saves the document (File > Save / Save as): the scene, and with a transfer not yet written
+  // its files too (viewer_transfer.h). The status line says what happened.
+  Status saveSceneAs(const std::filesystem::path& path);
+  Status saveScene();
+  TransferPanel& transferPanel() { return *transfer_; }
+
+  // File > Open Recent (recent_files.h) and the autosave (autosave.h).
+  const RecentFiles& recentFiles() const;
+  Status openRecent(size_t index);
+  // Writes the autosave now when there are unsaved changes not autosaved yet; false when there
+  // was nothing to write.
+  Expected<bool> autosaveNow();
+  std::filesystem::path autosaveFile() const;
+  // An autosave newer than the open scene waits for an answer (the recovery prompt).
+  bool recoveryOffered() const;
+  // Accept: the autosaved scene becomes the document (dirty, with the scene's path); decline:
+  // the autosave is removed.
+  Status recover(bool accept);
+
  private:
+  friend class TransferPanel;
   struct Ui;
   explicit Viewer(ViewerDocument document);
-  Status rebuildFace();
+  // keepView: after a mask edit (camera, selection and face source stay).
+  Status rebuildFace(bool keepView = false);
   void simulate(double elapsed);
   void goLive();
   Status showTimelineFrame();
@@ -150,6 +211,22 @@ class Viewer {
   void drawPopups();
   void handleShortcuts();
   void report(const Status& st);
+  void drawMaskPanel();
+  float maskPanelHeight() const;
+  void addMaskOverlays(RenderScene& scene);
+  bool handleMaskDrag(bool pressInside);
+  void syncMaskRig();
+  std::vector<ControlHandle> visibleHandles() const;
+  void initFiles();
+  void afterOpen();
+  void afterSave(const std::filesystem::path& previousPath);
+  void tickAutosave(double elapsed);
+  void drawRecentMenu();
+  void drawRecoveryPopup();
+  // What the camera frames and clips to: the transfer panel's face while placing points.
+  Aabb viewBox() const;
+  void undo();
+  void redo();
 
   ViewerDocument document_;
   ViewerOptions options_;
@@ -167,7 +244,7 @@ class Viewer {
   uint64_t appliedPose_ = ~uint64_t(0);
   int selectedWrinkle_ = -1;
   bool playing_ = false, loop_ = true;
-  double playClock_ = 0.0;
+  PlaybackClock playClock_;
   std::string status_;
   bool statusError_ = false;
   bool quit_ = false;
@@ -179,7 +256,10 @@ class Viewer {
   bool timelineMode_ = true;
   int lastFrame_ = 0;
   uint64_t lastSlider_ = 0;
+  MaskEditorState maskEditor_;
   std::unique_ptr<Ui> ui_;
+  std::unique_ptr<TransferPanel> transfer_;
+  std::unique_ptr<ViewerFiles> files_;
   void* imgui_ = nullptr;  // ImGuiContext
 };
 
