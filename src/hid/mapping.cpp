@@ -339,6 +339,7 @@ void Mapper::apply(const Binding& b, const Control& c, const ControlEvent& e, Ma
     const double x = shape(b, c, e.value);
     const double t = c.centred ? 0.5 * (x + 1.0) : x;
     const double target = b.rangeMin + (b.rangeMax - b.rangeMin) * t;
+    knob_[&b] = target;
     if (b.softTakeover && !engaged_[&b]) {
       // Engage when the knob reaches the value, or crosses it between two reports.
       const double tol = 0.02 * (b.rangeMax - b.rangeMin);
@@ -356,6 +357,23 @@ void Mapper::apply(const Binding& b, const Control& c, const ControlEvent& e, Ma
   next = std::clamp(next, b.rangeMin, b.rangeMax);
   values_[b.target] = next;
   out.changes.push_back({b.target, next});
+}
+
+std::vector<Mapper::KnobState> Mapper::knobStates() const {
+  std::vector<KnobState> out;
+  auto scan = [&](const std::vector<Bound>& layer) {
+    for (const Bound& b : layer) {
+      const Binding& bd = *b.binding;
+      auto k = knob_.find(b.binding);
+      if (bd.isCommand() || bd.mode != BindingMode::Absolute || k == knob_.end()) continue;
+      auto e = engaged_.find(b.binding);
+      const bool engaged = !bd.softTakeover || (e != engaged_.end() && e->second);
+      out.push_back({bd.control, bd.target, k->second, engaged});
+    }
+  };
+  if (!layers_.empty()) scan(layers_[0]);
+  if (layers_.size() > 1 + bank_) scan(layers_[1 + bank_]);
+  return out;
 }
 
 MapperOutput Mapper::update(const std::vector<ControlEvent>& events, double seconds) {

@@ -137,6 +137,17 @@ class Mapper {
   size_t bank() const { return bank_; }
   size_t bankCount() const { return profile_.banks.size(); }
   void setBank(size_t bank);
+  const Profile& profile() const { return profile_; }
+
+  // The absolute bindings of the active layers whose knob has reported a position: where the
+  // knob points, in the target's units, and whether it has taken over its target yet (soft
+  // takeover), for the viewer to show the knob beside the value it waits for.
+  struct KnobState {
+    std::string control, target;
+    double knob = 0.0;
+    bool engaged = false;
+  };
+  std::vector<KnobState> knobStates() const;
 
  private:
   struct Bound {
@@ -156,6 +167,7 @@ class Mapper {
   std::map<std::string, double> values_;
   std::map<const Binding*, double> lastTarget_;  // soft takeover: the knob's previous target
   std::map<const Binding*, bool> engaged_;
+  std::map<const Binding*, double> knob_;  // absolute bindings: the knob's last target value
   std::map<int, double> deflection_;  // rate bindings: the control's current deflection
 };
 

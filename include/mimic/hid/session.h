@@ -42,6 +42,7 @@ class DeviceSession {
 
   ControlDecoder& decoder() { return decoder_; }
   Mapper& mapper() { return mapper_; }
+  const Mapper& mapper() const { return mapper_; }
   size_t badReports() const { return bad_; }
   const std::string& lastError() const { return lastError_; }
 
