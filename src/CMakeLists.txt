@@ -69,9 +69,33 @@ if(MIMIC_HID_SOURCES)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
   pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
-  add_library(mimic_hid STATIC ${MIMIC_HID_SOURCES})
+  # The keymap and the virtual dial box's profile are compiled in, like the reference mask.
+  set(MIMIC_HID_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_keymap.cpp
+                         ${CMAKE_CURRENT_BINARY_DIR}/embedded_virtual_dial_box.cpp)
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_keymap.cpp
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/data/keymap.json
+            -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_keymap.cpp -DSYMBOL=kEmbeddedKeymap
+            -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    DEPENDS ${PROJECT_SOURCE_DIR}/data/keymap.json ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    COMMENT "Embedding the default keymap")
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_virtual_dial_box.cpp
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/data/devices/mimic_virtual_dial_box.json
+            -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_virtual_dial_box.cpp
+            -DSYMBOL=kEmbeddedVirtualDialBoxProfile -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    DEPENDS ${PROJECT_SOURCE_DIR}/data/devices/mimic_virtual_dial_box.json
+            ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    COMMENT "Embedding the virtual dial box's profile")
+  add_library(mimic_hid STATIC ${MIMIC_HID_SOURCES} ${MIMIC_HID_EMBEDDED})
   target_link_libraries(mimic_hid PUBLIC mimic_core
                         PRIVATE mimic_warnings PkgConfig::HIDAPI PkgConfig::LIBUSB)
+  # The viewer drives its document from devices (viewer_devices.h); the shipped profiles are
+  # found in the source tree unless --profiles says otherwise.
+  if(TARGET mimic_viewer)
+    target_link_libraries(mimic_viewer PUBLIC mimic_hid)
+    target_compile_definitions(mimic_viewer PUBLIC MIMIC_VIEWER_HAVE_HID=1)
+    set_source_files_properties(viewer/viewer_devices.cpp PROPERTIES
+      COMPILE_DEFINITIONS MIMIC_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  endif()
 endif()
 
 file(GLOB MIMIC_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)

@@ -23,6 +23,9 @@ struct ViewOpts {
   std::string scene, script, size;
   int samples = 4;
   double frameTime = 1.0 / 60.0;
+  bool noHid = false;
+  std::vector<std::string> profiles;
+  std::string userProfiles, keymap;
 };
 
 #ifdef MIMIC_HAVE_VIEWER
@@ -48,6 +51,11 @@ int runView(const ViewOpts& o) {
     return fail(kName, "--size '" + o.size + "': expected WIDTHxHEIGHT", kExitUsage);
   ViewerOptions viewerOptions;
   viewerOptions.samples = o.samples;
+  // Scripts never open real devices: a knob on the desk must not change a test's pictures.
+  viewerOptions.devices.liveDevices = !scripted && !o.noHid;
+  for (const std::string& p : o.profiles) viewerOptions.devices.profileFolders.push_back(p);
+  if (!o.userProfiles.empty()) viewerOptions.devices.userFolder = o.userProfiles;
+  if (!o.keymap.empty()) viewerOptions.devices.keymapFile = o.keymap;
   // Check the script before opening anything, so a typo costs no start-up.
   Expected<Script> script = Script{};
   if (scripted) {
@@ -107,6 +115,14 @@ void addViewCommand(CLI::App& app, CommandList& commands) {
   sub->add_option("--samples", o->samples, "viewport multisampling")->check(CLI::Range(1, 16));
   sub->add_option("--frame-time", o->frameTime, "seconds per frame of a script's `frames`")
       ->check(CLI::Range(1e-4, 1.0));
+  sub->add_flag("--no-hid", o->noHid, "do not open HID devices (the virtual dial box stays)");
+  sub->add_option("--profiles", o->profiles,
+                  "HID profile folder, repeatable, searched in order (default: data/devices, "
+                  "then the user's folder)");
+  sub->add_option("--user-profiles", o->userProfiles,
+                  "where learn mode saves profiles (default ~/.config/mimic/devices)");
+  sub->add_option("--keymap", o->keymap,
+                  "keyboard shortcuts over the defaults (default ~/.config/mimic/keymap.json)");
 #ifdef MIMIC_HAVE_VIEWER
   sub->footer("Script actions:\n" + scriptActionSummary());
 #endif

@@ -62,6 +62,10 @@ Expected<std::unique_ptr<Viewer>> Viewer::create(ViewerDocument document,
   std::unique_ptr<Viewer> v(new Viewer(std::move(document)));
   v->options_ = options;
   v->ui_ = std::make_unique<Ui>();
+  Expected<std::unique_ptr<ViewerDevices>> devices = ViewerDevices::create(options.devices);
+  if (!devices) return devices.error();
+  v->devices_ = std::move(*devices);
+  for (const std::string& p : v->devices_->input().profileProblems()) v->setStatus(p, true);
   SceneRendererOptions ro;
   ro.samples = options.samples;
   ro.shaderDirectory = options.shaderDirectory;
@@ -410,11 +414,14 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   drawTimelinePanel();
   drawStatusLine();
   drawPopups();
+  devices_->drawPanels(*this);
   handleShortcuts();
+  devices_->handleKeys(*this);
   handleViewportInput();
   const double uiMs = millisecondsSince(uiStart);
 
   advancePlayback(elapsedSeconds);
+  devices_->update(*this, elapsedSeconds);
   if (document_.frame() != lastFrame_) {
     lastFrame_ = document_.frame();
     timelineMode_ = true;

@@ -160,6 +160,32 @@ class CompoundEdit : public ViewerEdit {
   std::vector<std::unique_ptr<ViewerEdit>> edits_;
 };
 
+// A recorded take: the scene's channels before and after, and the pose the take began with.
+class TakeEdit : public ViewerEdit {
+ public:
+  TakeEdit(std::vector<Channel> after, Pose poseBefore, std::string label)
+      : after_(std::move(after)), poseBefore_(std::move(poseBefore)), label_(std::move(label)) {}
+  Status apply(ViewerDocument& doc) override {
+    before_ = doc.scene_.channels;
+    doc.scene_.channels = after_;
+    doc.sceneChanged();
+    doc.syncPoseToChannels();
+    return {};
+  }
+  void revert(ViewerDocument& doc) override {
+    doc.scene_.channels = before_;
+    doc.pose_ = poseBefore_;
+    doc.sceneChanged();
+    doc.syncPoseToChannels();
+  }
+  std::string label() const override { return label_; }
+
+ private:
+  std::vector<Channel> after_, before_;
+  Pose poseBefore_;
+  std::string label_;
+};
+
 namespace {
 
 std::string formatValue(double v) {
@@ -448,6 +474,41 @@ Status ViewerDocument::setFrameRange(int start, int end) {
   if (Status st = validateScene(probe); !st) return st;
   return execute(std::make_unique<SceneEdit>(
       "frame range " + std::to_string(start) + "-" + std::to_string(end), start, end));
+}
+
+Status ViewerDocument::previewValue(const ChannelTarget& target, double value) {
+  if (Status st = validateTarget(target); !st) return st;
+  switch (target.kind) {
+    case ChannelKind::Age:
+      if (Status st = checkRange("age", value, 0.0, kMaxViewerAge); !st) return st;
+      pose_.age = value;
+      break;
+    case ChannelKind::Action:
+      if (Status st = checkRange(target.id, value, 0.0, kMaxActionAmplitude); !st) return st;
+      pose_.amplitudes[*indexOf(mask_.actions, target.id)] = value;
+      break;
+    case ChannelKind::Emphasis:
+      if (Status st = checkRange("emphasis of " + target.id, value, 0.0, kMaxViewerEmphasis); !st)
+        return st;
+      pose_.emphasis[*indexOf(mask_.wrinkles, target.id)] = value;
+      break;
+  }
+  poseChanged();
+  ++sliderRevision_;
+  return {};
+}
+
+Status ViewerDocument::applyTake(std::vector<Channel> channels, Pose poseBefore,
+                                 const std::string& label) {
+  Scene probe = scene_;
+  probe.channels = channels;
+  if (Status st = validateScene(probe); !st) return withContext(st.error(), "take");
+  if (Status st = validateSceneTargets(probe, mask_.actionIds(), mask_.wrinkleIds(), "take"); !st)
+    return st;
+  if (poseBefore.amplitudes.size() != pose_.amplitudes.size() ||
+      poseBefore.emphasis.size() != pose_.emphasis.size())
+    return Error{"take: the pose it began with belongs to another mask"};
+  return execute(std::make_unique<TakeEdit>(std::move(channels), std::move(poseBefore), label));
 }
 
 bool ViewerDocument::canUndo() const {

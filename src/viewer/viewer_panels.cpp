@@ -71,6 +71,8 @@ void Viewer::drawMenu() {
     ImGui::MenuItem("Sprung mesh wireframe", nullptr, &overlays_.wireframe);
     ImGui::MenuItem("Frame times", nullptr, &overlays_.timings);
     ImGui::Separator();
+    devices_->drawMenuItems();
+    ImGui::Separator();
     if (ImGui::MenuItem("Frame all", "F")) frameAll();
     ImGui::EndMenu();
   }
@@ -120,6 +122,7 @@ void Viewer::drawActionsPanel() {
       }
       if (ImGui::IsItemDeactivated()) ui.sliderDrag.clear();
       if (ImGui::IsItemHovered() && !a.facs.empty()) ImGui::SetTooltip("%s", a.facs.c_str());
+      devices_->sliderHook(key, lo, hi);
     }
     ImGui::TreePop();
   }
@@ -143,6 +146,7 @@ void Viewer::drawFacePanel() {
     ui.sliderDrag = "age";
   }
   if (ImGui::IsItemDeactivated()) ui.sliderDrag.clear();
+  devices_->sliderHook("age", ageLo, ageHi);
   ImGui::PopItemWidth();
   ImGui::Separator();
   ImGui::TextUnformatted("Overlays");
@@ -183,6 +187,7 @@ void Viewer::drawFacePanel() {
         ui.sliderDrag = key;
       }
       if (ImGui::IsItemDeactivated()) ui.sliderDrag.clear();
+      devices_->sliderHook(key, lo, hi);
     }
     ImGui::PopID();
   }
@@ -293,11 +298,8 @@ void Viewer::drawPopups() {
 
 void Viewer::handleShortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || !io.KeyCtrl) {
-    if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false))
-      setPlaying(!playing_);
-    return;
-  }
+  // Space and the other plain keys are the keymap's (ViewerDevices::handleKeys).
+  if (io.WantTextInput || !io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false)) {
     if (io.KeyShift)
       document_.redo();

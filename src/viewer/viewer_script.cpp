@@ -5,6 +5,8 @@
 #include <optional>
 #include <sstream>
 
+#include "mimic/hid/keymap.h"
+#include "mimic/hid/recording.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/util/atomic_file.h"
 
@@ -65,6 +67,16 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"quit", {}, "quit as the window's close button (prompts on unsaved changes)"},
       {"screenshot", {"PATH:p"}, "write the window as PNG"},
       {"mesh", {"PATH:p"}, "write the displayed face mesh (.obj .ply .glb ...)"},
+      {"hid",
+       {"replay|event:w", "FILE|DEVICE:w", "[CONTROL]:w", "[VALUE]:i"},
+       "replay a hid-recorder file, or one raw control value, through the live device path"},
+      {"virtual",
+       {"knob|fader|button:w", "N:i", "[VALUE]:i"},
+       "turn a virtual dial box knob by VALUE detents, move a fader to VALUE, click a button"},
+      {"learn", {"TARGET|cancel:w"}, "learn mode for a slider (then move a control)"},
+      {"press", {"CHORD:w"}, "press a key chord of the keymap (Space, K, Shift+Left)"},
+      {"record", {"start|stop:w"}, "start (and play) or stop a take from the devices"},
+      {"panel", {"devices|dialbox:w", "on|off:b"}, "show the Devices or Virtual dial box panel"},
   };
   return specs;
 }
@@ -183,6 +195,26 @@ Status checkLine(const std::vector<std::string>& words) {
   if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
+  if (words[0] == "hid" && words[1] == "replay" && given != 2)
+    return Error{"hid: usage: hid replay FILE.hid"};
+  if (words[0] == "hid" && words[1] == "event" && given != 4)
+    return Error{"hid: usage: hid event DEVICE CONTROL VALUE"};
+  if (words[0] == "hid" && words[1] != "replay" && words[1] != "event")
+    return Error{"hid: '" + words[1] + "' must be replay or event"};
+  if (words[0] == "virtual") {
+    if (words[1] != "knob" && words[1] != "fader" && words[1] != "button")
+      return Error{"virtual: '" + words[1] + "' must be knob, fader or button"};
+    if ((words[1] == "button") != (given == 2))
+      return Error{"virtual: usage: virtual knob N DETENTS, virtual fader N POSITION, virtual "
+                   "button N"};
+  }
+  if (words[0] == "record" && words[1] != "start" && words[1] != "stop")
+    return Error{"record: '" + words[1] + "' must be start or stop"};
+  if (words[0] == "panel" && words[1] != "devices" && words[1] != "dialbox")
+    return Error{"panel: '" + words[1] + "' must be devices or dialbox"};
+  if (words[0] == "press")
+    if (Expected<hid::KeyChord> c = hid::parseKeyChord(words[1]); !c)
+      return Error{"press: " + c.error().message};
   if ((words[0] == "frames" || words[0] == "play") && *parseInt(words[1]) < 0)
     return Error{words[0] + ": N must be >= 0"};
   return {};
@@ -218,6 +250,7 @@ class Runner {
     return ActionError{st.error().message, false};
   }
   std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button);
+  std::optional<ActionError> runDevices(const std::vector<std::string>& w);
 
   OffscreenViewer& host_;
   Viewer& viewer_;
@@ -421,6 +454,95 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     o.name = "mimic_viewer_face";
     if (auto e = failed(writeMesh(w[1], viewer_.displayedMesh(), o))) return e;
     log("wrote " + w[1]);
+    return std::nullopt;
+  }
+  if (a == "hid" || a == "virtual" || a == "learn" || a == "press" || a == "record" ||
+      a == "panel")
+    return runDevices(w);
+  return ActionError{"unknown action '" + a + "'"};
+}
+
+std::optional<ActionError> Runner::runDevices(const std::vector<std::string>& w) {
+  ViewerDevices& devices = viewer_.devices();
+  ViewerDocument& doc = viewer_.document();
+  const std::string& a = w[0];
+  auto integer = [&](size_t i) { return *parseInt(w[i]); };
+  // The status line carries what a device did wrong; a script shows it.
+  auto statusAfter = [&](std::optional<ActionError> e) {
+    if (!e && viewer_.statusIsError()) log("status: " + viewer_.status());
+    return e;
+  };
+  if (a == "hid" && w[1] == "replay") {
+    Expected<hid::HidRecording> rec = hid::loadHidRecording(w[2]);
+    if (!rec) return ActionError{rec.error().message};
+    if (Status st = devices.replay(*rec, std::filesystem::path(w[2]).filename().string()); !st) {
+      if (!devices.replaying()) return ActionError{st.error().message};
+      log("status: " + st.error().message);
+    }
+    // Real time: frames of the script's frame time until every event went through.
+    for (int i = 0; devices.replaying() && i < 1000000; ++i)
+      if (auto e = failed(drawFrame(options_.frameTime))) return e;
+    return statusAfter(failed(drawFrame(options_.frameTime)));
+  }
+  if (a == "hid") {
+    if (Status st = devices.input().inject(w[2], w[3], integer(4)); !st)
+      return ActionError{st.error().message};
+    return statusAfter(failed(drawFrame(options_.frameTime)));
+  }
+  if (a == "virtual") {
+    const int n = integer(2);
+    const int count = w[1] == "knob"    ? hid::kVirtualKnobs
+                      : w[1] == "fader" ? hid::kVirtualFaders
+                                        : hid::kVirtualButtons;
+    if (n < 1 || n > count)
+      return ActionError{"virtual " + w[1] + " " + w[2] + ": N must be 1.." +
+                         std::to_string(count)};
+    if (w[1] == "knob") {
+      if (std::abs(integer(3)) > 10000) return ActionError{"virtual knob: at most 10000 detents"};
+      devices.dialBox().turn(n - 1, integer(3));
+    } else if (w[1] == "fader") {
+      if (integer(3) < 0 || integer(3) > 255)
+        return ActionError{"virtual fader: POSITION must be 0..255"};
+      devices.dialBox().setFader(n - 1, integer(3));
+    } else {
+      devices.dialBox().click(n - 1);
+    }
+    return statusAfter(failed(drawFrame(options_.frameTime)));
+  }
+  if (a == "learn") {
+    if (w[1] == "cancel") {
+      devices.input().cancelLearn();
+      return std::nullopt;
+    }
+    if (w[1] != "playhead" && w[1].rfind("command:", 0) != 0) {
+      const std::optional<ChannelTarget> t = channelTargetFromString(w[1]);
+      if (!t)
+        return ActionError{"learn: '" + w[1] +
+                           "' is not a target (action:<id>, age, emphasis:<id>, playhead, "
+                           "command:<name>)"};
+      if (auto e = refused(doc.validateTarget(*t))) return e;
+    }
+    devices.input().beginLearn(w[1]);
+    return std::nullopt;
+  }
+  if (a == "press") {
+    if (!devices.pressKey(viewer_, *hid::parseKeyChord(w[1])))
+      return ActionError{"press: " + w[1] + " is not in the keymap"};
+    return statusAfter(failed(drawFrame(0.0)));
+  }
+  if (a == "record") {
+    if ((w[1] == "start") == devices.recording())
+      return ActionError{w[1] == "start" ? "record: a take is already recording"
+                                         : "record: no take is recording"};
+    if (w[1] == "start")
+      devices.startRecording(viewer_);
+    else
+      devices.stopRecording(viewer_);
+    log("status: " + viewer_.status());
+    return std::nullopt;
+  }
+  if (a == "panel") {
+    (w[1] == "devices" ? devices.showDevices : devices.showDialBox) = w[2] == "on";
     return std::nullopt;
   }
   return ActionError{"unknown action '" + a + "'"};

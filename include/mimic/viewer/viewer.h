@@ -39,6 +39,7 @@
 #include "mimic/sim/face_rig.h"
 #include "mimic/util/expected.h"
 #include "mimic/viewer/orbit_camera.h"
+#include "mimic/viewer/viewer_devices.h"
 #include "mimic/viewer/viewer_document.h"
 
 namespace mimic {
@@ -47,6 +48,7 @@ struct ViewerOptions {
   int samples = 4;                 // viewport multisampling
   double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
   std::optional<std::filesystem::path> shaderDirectory;
+  ViewerDeviceOptions devices;  // HID devices, keymap, virtual dial box (viewer_devices.h)
   Status validate() const;
 };
 
@@ -99,6 +101,7 @@ class Viewer {
   bool statusIsError() const { return statusError_; }
 
   ViewerOverlays& overlays() { return overlays_; }
+  ViewerDevices& devices() { return *devices_; }
   OrbitCamera& camera() { return camera_; }
   void frameAll();
   // -1: none.
@@ -180,6 +183,7 @@ class Viewer {
   int lastFrame_ = 0;
   uint64_t lastSlider_ = 0;
   std::unique_ptr<Ui> ui_;
+  std::unique_ptr<ViewerDevices> devices_;
   void* imgui_ = nullptr;  // ImGuiContext
 };
 

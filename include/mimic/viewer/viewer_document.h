@@ -109,6 +109,13 @@ class ViewerDocument {
   Status setInterpolation(const ChannelTarget& target, KeySelection keys, Interpolation mode);
   Status setFrameRange(int start, int end);
 
+  // Recording a take from devices (viewer_devices.h). previewValue() shows a value on the
+  // sliders without an undo entry (the take is the entry); applyTake() replaces the scene's
+  // channels with the take's as one undoable edit whose undo restores the channels exactly and
+  // the pose to `poseBefore` (the pose when the take began).
+  Status previewValue(const ChannelTarget& target, double value);
+  Status applyTake(std::vector<Channel> channels, Pose poseBefore, const std::string& label);
+
   bool canUndo() const;
   bool canRedo() const;
   bool undo();
@@ -126,6 +133,7 @@ class ViewerDocument {
   friend class CurveEdit;
   friend class SceneEdit;
   friend class CompoundEdit;
+  friend class TakeEdit;
 
   ViewerDocument() = default;
   Status execute(std::unique_ptr<ViewerEdit> edit);

@@ -1,0 +1,108 @@
+#pragma once
+// ViewerDevices: the viewer's glue to HID devices, keys and the virtual dial box. It owns a
+// hid::LiveInput (live_input.h: sessions, learn mode, takes; all the device logic) and, when
+// asked, a hid::DeviceManager (hidraw transport, hotplug), and each UI frame turns what they
+// give into document edits and viewer commands:
+//
+//   devices -> LiveInput::update -> changes: action amplitudes, age, emphases (undoable
+//              slider edits; a knob turned without a pause of a second merges into one entry),
+//              the playhead; commands: play_pause, key_pose, record, preset:<id>, banks.
+//   keys    -> the keymap (keymap.h) -> the same commands, plus step:<n> and cancel_learn.
+//
+// Recording: the record command arms a take and starts playback; while it plays, what the
+// devices move is shown on the sliders (ViewerDocument::previewValue, no undo entry) and
+// sampled into the take; record again, or playback stopping, ends it, and the key-reduced
+// take lands in the document as one undo entry (ViewerDocument::applyTake).
+//
+// Arrivals, removals and open problems (a permission error names data/udev/70-mimic.rules)
+// go to the status line; the viewer goes on. A device that vanishes is detached, its last
+// reports applied.
+
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mimic/hid/keymap.h"
+#include "mimic/hid/live_input.h"
+#include "mimic/hid/recording.h"
+#include "mimic/hid/virtual_device.h"
+#include "mimic/util/expected.h"
+#include "mimic/viewer/viewer_document.h"
+
+namespace mimic {
+
+class Viewer;
+
+struct ViewerDeviceOptions {
+  bool liveDevices = false;  // open hidraw devices (DeviceManager); scripts and tests do not
+  // Profile folders in order; empty: the source tree's data/devices, then the user's folder.
+  std::vector<std::filesystem::path> profileFolders;
+  std::optional<std::filesystem::path> userFolder;  // learn mode's; default userProfileFolder()
+  std::optional<std::filesystem::path> keymapFile;  // default userKeymapPath()
+};
+
+class ViewerDevices {
+ public:
+  static Expected<std::unique_ptr<ViewerDevices>> create(const ViewerDeviceOptions& options);
+  ~ViewerDevices();
+
+  // Once per UI frame, after playback advanced.
+  void update(Viewer& viewer, double elapsed);
+  // A command from a device, a key, a button or a script. An Error for an unknown command or
+  // one the document refused (also shown on the status line).
+  Status runCommand(Viewer& viewer, const std::string& command);
+  // A key chord as the keymap binds it; false when it binds nothing.
+  bool pressKey(Viewer& viewer, const hid::KeyChord& chord);
+
+  // ImGui (inside Viewer::frame): keys, the panels, and the hook after each slider (its
+  // right-click "Learn control" menu, the learn highlight, soft-takeover markers).
+  void handleKeys(Viewer& viewer);
+  void drawPanels(Viewer& viewer);
+  void sliderHook(const std::string& target, double lo, double hi);
+  void drawMenuItems();
+
+  // A hid-recorder file fed in real time through the live path (attached as its own device).
+  Status replay(const hid::HidRecording& recording, const std::string& name);
+  bool replaying() const { return !replay_.empty(); }
+
+  void startRecording(Viewer& viewer);
+  void stopRecording(Viewer& viewer);
+  bool recording() const { return input_.recording(); }
+
+  hid::LiveInput& input() { return input_; }
+  hid::VirtualDialBox& dialBox() { return box_; }
+  const hid::Keymap& keymap() const { return keymap_; }
+  bool showDevices = false, showDialBox = false;
+
+ private:
+  explicit ViewerDevices(hid::LiveInput input);
+  void pollManager(Viewer& viewer, double elapsed);
+  void applyChange(Viewer& viewer, const hid::ParameterChange& change);
+  void drawDevicesPanel(Viewer& viewer);
+  void drawDialBox(Viewer& viewer);
+
+  hid::LiveInput input_;
+  hid::VirtualDialBox box_;
+  hid::Keymap keymap_;
+  struct Manager;
+  std::unique_ptr<Manager> manager_;
+  std::vector<std::string> managed_;  // keys attached from the manager
+  struct Pending {
+    std::string key;
+    uint64_t microseconds;
+    std::vector<uint8_t> bytes;
+  };
+  std::deque<Pending> replay_;
+  double replayClock_ = 0.0;
+  uint64_t clockUs_ = 0;
+  Pose poseBeforeTake_;
+  std::string lastTarget_;
+  double sinceLastChange_ = 1e9;
+  float knobDrag_[hid::kVirtualKnobs] = {};
+};
+
+}  // namespace mimic
