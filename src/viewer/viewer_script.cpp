@@ -205,8 +205,9 @@ Status checkLine(const std::vector<std::string>& words) {
     if (words[1] != "knob" && words[1] != "fader" && words[1] != "button")
       return Error{"virtual: '" + words[1] + "' must be knob, fader or button"};
     if ((words[1] == "button") != (given == 2))
-      return Error{"virtual: usage: virtual knob N DETENTS, virtual fader N POSITION, virtual "
-                   "button N"};
+      return Error{
+          "virtual: usage: virtual knob N DETENTS, virtual fader N POSITION, virtual "
+          "button N"};
   }
   if (words[0] == "record" && words[1] != "start" && words[1] != "stop")
     return Error{"record: '" + words[1] + "' must be start or stop"};
@@ -456,8 +457,7 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     log("wrote " + w[1]);
     return std::nullopt;
   }
-  if (a == "hid" || a == "virtual" || a == "learn" || a == "press" || a == "record" ||
-      a == "panel")
+  if (a == "hid" || a == "virtual" || a == "learn" || a == "press" || a == "record" || a == "panel")
     return runDevices(w);
   return ActionError{"unknown action '" + a + "'"};
 }
