@@ -26,6 +26,7 @@ struct ViewOpts {
   bool noHid = false;
   std::vector<std::string> profiles;
   std::string userProfiles, keymap;
+  double autosave = 60.0;
 };
 
 #ifdef MIMIC_HAVE_VIEWER
@@ -56,6 +57,7 @@ int runView(const ViewOpts& o) {
   for (const std::string& p : o.profiles) viewerOptions.devices.profileFolders.push_back(p);
   if (!o.userProfiles.empty()) viewerOptions.devices.userFolder = o.userProfiles;
   if (!o.keymap.empty()) viewerOptions.devices.keymapFile = o.keymap;
+  viewerOptions.autosaveSeconds = o.autosave;
   // Check the script before opening anything, so a typo costs no start-up.
   Expected<Script> script = Script{};
   if (scripted) {
@@ -123,6 +125,9 @@ void addViewCommand(CLI::App& app, CommandList& commands) {
                   "where learn mode saves profiles (default ~/.config/mimic/devices)");
   sub->add_option("--keymap", o->keymap,
                   "keyboard shortcuts over the defaults (default ~/.config/mimic/keymap.json)");
+  sub->add_option("--autosave", o->autosave,
+                  "seconds between autosaves of unsaved changes (0: never; default 60)")
+      ->check(CLI::Range(0.0, 1e6));
 #ifdef MIMIC_HAVE_VIEWER
   sub->footer("Script actions:\n" + scriptActionSummary());
 #endif

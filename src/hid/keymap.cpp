@@ -26,6 +26,10 @@ const char* reservedFor(const KeyChord& c) {
   if (c.ctrl && !c.shift && !c.alt && c.key == "S") return "save";
   if (c.ctrl && !c.shift && !c.alt && c.key == "O") return "open";
   if (c.ctrl && !c.shift && !c.alt && c.key == "Q") return "quit";
+  // The curve editor's, while the mouse is over it.
+  if (c.ctrl && !c.shift && !c.alt && (c.key == "C" || c.key == "V")) return "copy/paste keys";
+  if (!c.ctrl && !c.shift && (c.key == "A" || c.key == "X" || c.key == "Delete" || c.key == "Home"))
+    return "the curve editor's";
   return nullptr;
 }
 

@@ -13,6 +13,8 @@
 #include <imgui.h>
 #include <glm/geometric.hpp>
 
+#include "mimic/viewer/viewer_transfer.h"
+#include "viewer_files.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -38,6 +40,7 @@ Status ViewerOptions::validate() const {
   if (samples < 1 || samples > 16) return Error{"viewer samples must be in [1, 16]"};
   if (!(maxSimulatedFrame > 0.0 && maxSimulatedFrame <= 1.0))
     return Error{"viewer maxSimulatedFrame must be in (0, 1] seconds"};
+  if (!(autosaveSeconds >= 0.0)) return Error{"viewer autosaveSeconds must be >= 0"};
   return {};
 }
 
@@ -66,6 +69,7 @@ Expected<std::unique_ptr<Viewer>> Viewer::create(ViewerDocument document,
   if (!devices) return devices.error();
   v->devices_ = std::move(*devices);
   for (const std::string& p : v->devices_->input().profileProblems()) v->setStatus(p, true);
+  v->transfer_ = std::make_unique<TransferPanel>(*v);
   SceneRendererOptions ro;
   ro.samples = options.samples;
   ro.shaderDirectory = options.shaderDirectory;
@@ -87,6 +91,7 @@ Expected<std::unique_ptr<Viewer>> Viewer::create(ViewerDocument document,
     return Error{"Dear ImGui's OpenGL 3 renderer could not start (no OpenGL 3.3 functions?)"};
   }
   glGenQueries(2, v->ui_->drawQueries);
+  v->initFiles();
   return v;
 }
 
@@ -134,9 +139,9 @@ Status Viewer::openScene(const std::filesystem::path& path) {
     return st;
   }
   playing_ = false;
-  ui_->selectedChannel.reset();
-  ui_->selectedKeys.clear();
+  ui_->curveEditor = CurveEditor{};
   setStatus("opened " + path.string(), false);
+  afterOpen();
   return {};
 }
 
@@ -151,7 +156,8 @@ void Viewer::report(const Status& st) {
 
 void Viewer::frameAll() {
   const float aspect = float(layout_.viewportWidth) / float(std::max(layout_.viewportHeight, 1));
-  camera_.frameAll(boundingBox(mesh_.positions), aspect > 0 ? aspect : 1.0f);
+  const Aabb box = transfer_->placing() ? viewBox() : boundingBox(mesh_.positions);
+  camera_.frameAll(box, aspect > 0 ? aspect : 1.0f);
 }
 
 void Viewer::selectWrinkle(int index) {
@@ -159,25 +165,18 @@ void Viewer::selectWrinkle(int index) {
 }
 
 void Viewer::showChannel(const ChannelTarget& target) {
-  ui_->selectedChannel = target;
-  ui_->selectedKeys.clear();
+  ui_->curveEditor.show({target});
 }
 
 Status Viewer::selectKeys(const KeySelection& keys) {
-  const Channel* c =
-      ui_->selectedChannel ? document_.scene().findChannel(*ui_->selectedChannel) : nullptr;
-  if (!c) return Error{"no channel is shown in the curve editor"};
-  for (size_t k : keys)
-    if (k >= c->curve.keys.size())
-      return Error{toString(c->target) + " has no key " + std::to_string(k) + " (it has " +
-                   std::to_string(c->curve.keys.size()) + ")"};
-  ui_->selectedKeys = keys;
-  return {};
+  CurveEditor& e = ui_->curveEditor;
+  if (e.shown().empty()) return Error{"no channel is shown in the curve editor"};
+  return e.selectIndices(document_, e.shown().front(), keys, SelectMode::Replace);
 }
 
 void Viewer::setPlaying(bool playing) {
+  if (playing && !playing_) playClock_.start();
   playing_ = playing;
-  playClock_ = 0.0;
 }
 
 void Viewer::stepFrame(int delta) {
@@ -207,16 +206,25 @@ SettleSummary Viewer::settle() {
 void Viewer::advancePlayback(double elapsed) {
   if (!playing_) return;
   const Scene& s = document_.scene();
-  playClock_ += elapsed;
-  const double frameTime = 1.0 / s.fps;
-  while (playClock_ >= frameTime) {
-    playClock_ -= frameTime;
-    if (document_.frame() >= s.frameEnd && !loop_) {
-      playing_ = false;
-      return;
-    }
-    stepFrame(1);
+  const int frames = playClock_.advance(elapsed, s.fps);
+  stats_.playbackStep = frames;
+  stats_.playbackAdvanced = playClock_.advanced();
+  stats_.playbackShown = playClock_.shown();
+  if (frames == 0) return;
+  // One jump to where real time has got to; the frames in between are dropped.
+  const int f = document_.frame();
+  if (loop_) {
+    const int length = s.frameEnd - s.frameStart + 1;
+    const int from = std::clamp(f, s.frameStart, s.frameEnd) - s.frameStart;
+    document_.setFrame(s.frameStart + int((int64_t(from) + frames) % length));
+    return;
   }
+  if (f >= s.frameEnd) {
+    playing_ = false;
+    return;
+  }
+  document_.setFrame(std::min(s.frameEnd, f + frames));
+  if (document_.frame() >= s.frameEnd) playing_ = false;
 }
 
 void Viewer::simulate(double elapsed) {
@@ -296,8 +304,8 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   }
   RenderScene scene;
   scene.mesh = &mesh_;
-  const float radius =
-      0.5f * glm::length(restBox_.size()) + glm::length(camera_.target - restBox_.center());
+  const Aabb box = viewBox();
+  const float radius = 0.5f * glm::length(box.size()) + glm::length(camera_.target - box.center());
   scene.camera = camera_.toCamera(radius);
   const SceneLights& lights = document_.scene().lights;
   scene.lights.key.direction = glm::vec3(lights.key.direction);
@@ -318,6 +326,7 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   if (overlays_.points)
     for (const PointVertex& p : rest.points)
       scene.markers.push_back({mesh_.positions[p.vertex], {1.0f, 0.85f, 0.1f}, 4.0f, false});
+  if (transfer_->placing()) transfer_->decorate(scene);
   FrameTarget viewport = target;
   viewport.x = target.x + layout_.viewportX;
   viewport.y = target.y + target.height - layout_.viewportY - layout_.viewportHeight;
@@ -395,21 +404,34 @@ void Viewer::handleViewportInput() {
         camera_.zoom(-d.y * 0.05f);
     }
     if (ImGui::IsMouseReleased(b)) {
-      if (!ui.dragMoved && b == ImGuiMouseButton_Left) pickWrinkle(m.x, m.y);
+      if (!ui.dragMoved && b == ImGuiMouseButton_Left) {
+        if (transfer_->placing())
+          transfer_->click({m.x, m.y});
+        else
+          pickWrinkle(m.x, m.y);
+      }
       ui.dragButton = -1;
     }
   }
-  if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed('F', false)) frameAll();
+  // Over the curve editor, F frames its selected keys instead.
+  if (!io.WantCaptureKeyboard && !ui.curveEditorHovered && ImGui::IsKeyPressed('F', false))
+    frameAll();
 }
 
 Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   ImGui::SetCurrentContext(static_cast<ImGuiContext*>(imgui_));
   const Clock::time_point uiStart = Clock::now();
+  // Playback pressed in this frame's panels starts counting from the next frame: this frame's
+  // elapsed time passed before the press.
+  const bool wasPlaying = playing_;
   ImGui_ImplOpenGL3_NewFrame();
   ImGui::NewFrame();
   layout_ = ViewerLayout::forWindow(target.width, target.height, ImGui::GetFrameHeight());
   drawMenu();
-  drawActionsPanel();
+  if (transfer_->isOpen())
+    transfer_->draw(0.0f, layout_.menuHeight, layout_.leftWidth, float(layout_.viewportHeight));
+  else
+    drawActionsPanel();
   drawFacePanel();
   drawTimelinePanel();
   drawStatusLine();
@@ -420,7 +442,7 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
   handleViewportInput();
   const double uiMs = millisecondsSince(uiStart);
 
-  advancePlayback(elapsedSeconds);
+  advancePlayback(wasPlaying ? elapsedSeconds : 0.0);
   devices_->update(*this, elapsedSeconds);
   if (document_.frame() != lastFrame_) {
     lastFrame_ = document_.frame();
@@ -435,13 +457,11 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
       setStatus(st.error().message, true);
       goLive();
     }
-    // Playback keeps real time when a frame is computed within its duration.
+    // Playback keeps real time; "behind" means this frame dropped frames to do so.
     if (elapsedSeconds > 0.0) {
       stats_.elapsed = elapsedSeconds;
-      const double frameTime = 1.0 / document_.scene().fps;
-      stats_.behind = playing_ && elapsedSeconds > 1.5 * frameTime;
-      stats_.realTimeRatio = 0.9 * stats_.realTimeRatio +
-                             0.1 * (playing_ ? std::min(1.0, frameTime / elapsedSeconds) : 1.0);
+      stats_.behind = playing_ && stats_.playbackStep > 1;
+      stats_.realTimeRatio = 1.0;
     }
   }
   if (!timelineMode_) {
@@ -449,6 +469,7 @@ Status Viewer::frame(double elapsedSeconds, const FrameTarget& target) {
     updateMesh();
   }
   if (overlays_.timings) drawTimingsOverlay();
+  tickAutosave(elapsedSeconds);
 
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
   glDisable(GL_SCISSOR_TEST);

@@ -464,6 +464,17 @@ Status ViewerDocument::setInterpolation(const ChannelTarget& target, KeySelectio
   return execute(curveEdit(target, mimic::setInterpolation(std::move(keys), mode)));
 }
 
+Status ViewerDocument::editCurves(const std::string& label, std::vector<CurveChange> changes) {
+  if (changes.empty()) return Error{label + ": nothing to edit"};
+  for (const CurveChange& c : changes)
+    if (Status st = validateTarget(c.target); !st) return st;
+  if (changes.size() == 1)
+    return execute(curveEdit(changes[0].target, std::move(changes[0].command)));
+  std::vector<std::unique_ptr<ViewerEdit>> edits;
+  for (CurveChange& c : changes) edits.push_back(curveEdit(c.target, std::move(c.command)));
+  return execute(std::make_unique<CompoundEdit>(label, std::move(edits)));
+}
+
 Status ViewerDocument::setFrameRange(int start, int end) {
   if (end < start)
     return Error{"frame range " + std::to_string(start) + "-" + std::to_string(end) +
@@ -553,6 +564,36 @@ Status ViewerDocument::saveAs(const std::filesystem::path& path) {
   path_ = path;
   saved_ = scene_;
   return {};
+}
+
+Status ViewerDocument::replaceFace(SceneFace face, WrinkleMask mask) {
+  if (Status st = validateMask(mask); !st) return withContext(st.error(), "mask");
+  if (mask.actions.empty()) return Error{"the new face's mask defines no facial actions"};
+  if (Status st = validateSceneTargets(scene_, mask.actionIds(), mask.wrinkleIds()); !st) return st;
+  const bool sameIds =
+      mask.actionIds() == mask_.actionIds() && mask.wrinkleIds() == mask_.wrinkleIds();
+  scene_.face = std::move(face);
+  mask_ = std::move(mask);
+  if (!sameIds) {
+    undo_.clear();
+    redo_.clear();
+    pose_ = defaultPose();
+    syncPoseToChannels();
+  }
+  poseChanged();
+  sceneChanged();
+  return {};
+}
+
+Expected<ViewerDocument> ViewerDocument::recover(const std::filesystem::path& autosave,
+                                                 const std::filesystem::path& path) {
+  Expected<ViewerDocument> doc = open(autosave);
+  if (!doc) return doc.error();
+  doc->path_ = path;
+  Expected<Scene> onDisk = loadScene(path);
+  // Dirty against the user's file; against an empty scene when it is gone or unreadable.
+  doc->saved_ = onDisk ? std::move(*onDisk) : Scene{};
+  return doc;
 }
 
 }  // namespace mimic

@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "mimic/viewer/viewer.h"
+#include "mimic/viewer/viewer_transfer.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -40,14 +41,13 @@ void Viewer::drawMenu() {
       ui.fileAction = Ui::FileAction::Open;
       ui.openFileDialog = true;
     }
+    drawRecentMenu();
     if (ImGui::MenuItem("Save", "Ctrl+S")) {
       if (document_.path().empty()) {
         ui.fileAction = Ui::FileAction::SaveAs;
         ui.openFileDialog = true;
-      } else if (Status st = document_.save(); !st) {
-        report(st);
       } else {
-        setStatus("saved " + document_.path().string(), false);
+        (void)saveScene();
       }
     }
     if (ImGui::MenuItem("Save as...")) {
@@ -55,14 +55,23 @@ void Viewer::drawMenu() {
       ui.openFileDialog = true;
     }
     ImGui::Separator();
+    if (ImGui::MenuItem("Transfer to a new face...", nullptr, transfer_->isOpen()))
+      transfer_->setOpen(!transfer_->isOpen());
+    ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) requestQuit();
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
     const std::string undo = "Undo " + document_.undoLabel();
     const std::string redo = "Redo " + document_.redoLabel();
-    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, document_.canUndo())) document_.undo();
-    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, document_.canRedo())) document_.redo();
+    if (transfer_->placing()) {
+      const TransferSession& ts = *transfer_->session();
+      if (ImGui::MenuItem("Undo placement", "Ctrl+Z", false, ts.canUndo())) Viewer::undo();
+      if (ImGui::MenuItem("Redo placement", "Ctrl+Shift+Z", false, ts.canRedo())) Viewer::redo();
+    } else {
+      if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, document_.canUndo())) Viewer::undo();
+      if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, document_.canRedo())) Viewer::redo();
+    }
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
@@ -229,9 +238,16 @@ void Viewer::drawTimingsOverlay() {
   ImGui::Text("normals    %6.1f ms", s.normalsMs);
   ImGui::Text("draw (GPU) %6.1f ms", s.drawMs);
   ImGui::Text("ui         %6.1f ms", s.uiMs);
-  if (s.behind || s.realTimeRatio < 0.98)
-    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "%s behind: %.0f%% of real time",
-                       timelineMode_ ? "playback" : "skin", 100.0 * s.realTimeRatio);
+  const int dropped = s.playbackAdvanced - s.playbackShown;
+  if (timelineMode_ && playing_ && dropped > 0)
+    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f),
+                       "playback in real time: %d of %d frames dropped", dropped,
+                       s.playbackAdvanced);
+  else if (timelineMode_ && playing_)
+    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "playback in real time, every frame shown");
+  else if (!timelineMode_ && (s.behind || s.realTimeRatio < 0.98))
+    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "skin behind: %.0f%% of real time",
+                       100.0 * s.realTimeRatio);
   else
     ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "real time");
   if (s.unstable) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.4f, 1.0f), "substep limit hit");
@@ -253,19 +269,17 @@ void Viewer::drawPopups() {
                                         ImGuiInputTextFlags_EnterReturnsTrue);
     if (ImGui::Button("OK") || enter) {
       const std::filesystem::path path(ui.pathBuffer.data());
-      if (ui.fileAction == Ui::FileAction::Open) {
+      if (ui.fileAction == Ui::FileAction::Open)
         (void)openScene(path);
-      } else if (Status st = document_.saveAs(path); !st) {
-        report(st);
-      } else {
-        setStatus("saved " + path.string(), false);
-      }
+      else
+        (void)saveSceneAs(path);
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
+  drawRecoveryPopup();
   if (ui.confirmQuit) {
     ImGui::OpenPopup("Unsaved changes");
     ui.confirmQuit = false;
@@ -278,9 +292,7 @@ void Viewer::drawPopups() {
       if (document_.path().empty()) {
         ui.fileAction = Ui::FileAction::SaveAs;
         ui.openFileDialog = true;
-      } else if (Status st = document_.save(); !st) {
-        report(st);
-      } else {
+      } else if (saveScene()) {
         quit_ = true;
       }
       ImGui::CloseCurrentPopup();
@@ -302,18 +314,16 @@ void Viewer::handleShortcuts() {
   if (io.WantTextInput || !io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false)) {
     if (io.KeyShift)
-      document_.redo();
+      redo();
     else
-      document_.undo();
+      undo();
   }
   if (ImGui::IsKeyPressed('S', false)) {
     if (document_.path().empty()) {
       ui_->fileAction = Ui::FileAction::SaveAs;
       ui_->openFileDialog = true;
-    } else if (Status st = document_.save(); !st) {
-      report(st);
     } else {
-      setStatus("saved " + document_.path().string(), false);
+      (void)saveScene();
     }
   }
   if (ImGui::IsKeyPressed('O', false)) {

@@ -10,8 +10,9 @@
 //
 // Chords are modifiers (Shift+, Ctrl+, Alt+, in any order) and one key: A-Z, 0-9, Space,
 // Left, Right, Up, Down, Home, End, PageUp, PageDown, Escape, Enter, Tab, Backspace, Delete.
-// Chords the viewer binds itself (F frame all; Ctrl+Z, Ctrl+Shift+Z, Ctrl+S, Ctrl+O, Ctrl+Q)
-// are refused, so a keymap cannot take them away. data/keymap.json is the default (built
+// Chords the viewer binds itself (F frame all; Ctrl+Z, Ctrl+Shift+Z, Ctrl+S, Ctrl+O, Ctrl+Q;
+// the curve editor's A, Alt+A, X, Delete, Home, Ctrl+C, Ctrl+V) are refused, so a keymap
+// cannot take them away. data/keymap.json is the default (built
 // in); the user's keymap ($XDG_CONFIG_HOME/mimic/keymap.json or ~/.config/mimic/keymap.json)
 // overrides it chord by chord, and an empty string unbinds a chord. Errors name the file and
 // the JSON pointer ("keymap.json: /keys/Ctrl+S: Ctrl+S is the viewer's own (save)").

@@ -16,9 +16,10 @@
 // playhead moves (scrub, frame step, playback) the face is the scene's frame as FrameEvaluator
 // computes it, the same bytes `mimic render` gets for that frame. A slider edit goes back to
 // live, the live skin taking over the evaluator's state, so the face moves on from where it is.
-// While playing, the playhead advances by whole frames of the scene's fps in real time (looping
-// over the frame range when loop is on); a frame that takes longer to compute is skipped, its
-// skin still simulated (the evaluator warms up over it).
+// While playing, the playhead advances by whole frames of the scene's fps in real time
+// (PlaybackClock; looping over the frame range when loop is on): when a displayed frame takes
+// longer than a scene frame, the frames it overran are dropped, their skin still simulated (the
+// evaluator warms up over them), and the frame-time overlay counts them; the clock never slows.
 //
 // Contract: create() and every later call need the same current OpenGL 3.3 core context (the
 // one the host made); create() makes the ImGui context and its OpenGL3 renderer, and the
@@ -38,17 +39,27 @@
 #include "mimic/render/scene_renderer.h"
 #include "mimic/sim/face_rig.h"
 #include "mimic/util/expected.h"
+#include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/orbit_camera.h"
 #include "mimic/viewer/viewer_devices.h"
+#include "mimic/viewer/playback_clock.h"
 #include "mimic/viewer/viewer_document.h"
 
 namespace mimic {
+
+class TransferPanel;
+class RecentFiles;
+struct ViewerFiles;
 
 struct ViewerOptions {
   int samples = 4;                 // viewport multisampling
   double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
   std::optional<std::filesystem::path> shaderDirectory;
   ViewerDeviceOptions devices;  // HID devices, keymap, virtual dial box (viewer_devices.h)
+  // Autosave (autosave.h): every this many seconds of real time with unsaved changes; 0: never.
+  double autosaveSeconds = 60.0;
+  // Where recent.json and the autosaves live; empty: userConfigDirectory(), userStateDirectory().
+  std::filesystem::path configDirectory, stateDirectory;
   Status validate() const;
 };
 
@@ -68,6 +79,10 @@ struct ViewerFrameStats {
   bool behind = false;         // this frame simulated less than the time that passed
   double realTimeRatio = 1.0;  // smoothed simulated / elapsed (1 = real time)
   bool unstable = false;       // the solver hit its substep limit
+  // Timeline playback since it last started: scene frames the playhead advanced, and how many
+  // of them were displayed (the others were dropped to keep real time).
+  int playbackAdvanced = 0, playbackShown = 0;
+  int playbackStep = 0;  // frames advanced in this displayed frame
 };
 
 // The panels' layout in pixels for a window size: the viewport is what the panels leave.
@@ -112,6 +127,10 @@ class Viewer {
   // does not have).
   void showChannel(const ChannelTarget& target);
   Status selectKeys(const KeySelection& keys);
+  // The curve editor (several channels, selection, clipboard, its edits) and its geometry as
+  // last drawn (pixels <-> time and value).
+  CurveEditor& curveEditor();
+  const CurveView& curveView() const;
 
   void setPlaying(bool playing);
   bool playing() const { return playing_; }
@@ -131,7 +150,27 @@ class Viewer {
   void requestQuit();
   bool shouldQuit() const { return quit_; }
 
+  // Saves the document (File > Save / Save as): the scene, and with a transfer not yet written
+  // its files too (viewer_transfer.h). The status line says what happened.
+  Status saveSceneAs(const std::filesystem::path& path);
+  Status saveScene();
+  TransferPanel& transferPanel() { return *transfer_; }
+
+  // File > Open Recent (recent_files.h) and the autosave (autosave.h).
+  const RecentFiles& recentFiles() const;
+  Status openRecent(size_t index);
+  // Writes the autosave now when there are unsaved changes not autosaved yet; false when there
+  // was nothing to write.
+  Expected<bool> autosaveNow();
+  std::filesystem::path autosaveFile() const;
+  // An autosave newer than the open scene waits for an answer (the recovery prompt).
+  bool recoveryOffered() const;
+  // Accept: the autosaved scene becomes the document (dirty, with the scene's path); decline:
+  // the autosave is removed.
+  Status recover(bool accept);
+
  private:
+  friend class TransferPanel;
   struct Ui;
   explicit Viewer(ViewerDocument document);
   Status rebuildFace();
@@ -153,6 +192,16 @@ class Viewer {
   void drawPopups();
   void handleShortcuts();
   void report(const Status& st);
+  void initFiles();
+  void afterOpen();
+  void afterSave(const std::filesystem::path& previousPath);
+  void tickAutosave(double elapsed);
+  void drawRecentMenu();
+  void drawRecoveryPopup();
+  // What the camera frames and clips to: the transfer panel's face while placing points.
+  Aabb viewBox() const;
+  void undo();
+  void redo();
 
   ViewerDocument document_;
   ViewerOptions options_;
@@ -170,7 +219,7 @@ class Viewer {
   uint64_t appliedPose_ = ~uint64_t(0);
   int selectedWrinkle_ = -1;
   bool playing_ = false, loop_ = true;
-  double playClock_ = 0.0;
+  PlaybackClock playClock_;
   std::string status_;
   bool statusError_ = false;
   bool quit_ = false;
@@ -184,6 +233,8 @@ class Viewer {
   uint64_t lastSlider_ = 0;
   std::unique_ptr<Ui> ui_;
   std::unique_ptr<ViewerDevices> devices_;
+  std::unique_ptr<TransferPanel> transfer_;
+  std::unique_ptr<ViewerFiles> files_;
   void* imgui_ = nullptr;  // ImGuiContext
 };
 

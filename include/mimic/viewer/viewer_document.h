@@ -108,6 +108,14 @@ class ViewerDocument {
                   bool snap = true);
   Status setInterpolation(const ChannelTarget& target, KeySelection keys, Interpolation mode);
   Status setFrameRange(int start, int end);
+  // Core curve commands on several channels as one undo entry (the curve editor's edits of a
+  // selection spanning channels): every target is validated, and either every command applies
+  // or none does. A single change keeps its command's own label.
+  struct CurveChange {
+    ChannelTarget target;
+    std::unique_ptr<CurveCommand> command;
+  };
+  Status editCurves(const std::string& label, std::vector<CurveChange> changes);
 
   // Recording a take from devices (viewer_devices.h). previewValue() shows a value on the
   // sliders without an undo entry (the take is the entry); applyTake() replaces the scene's
@@ -126,6 +134,18 @@ class ViewerDocument {
   // Atomic; save() to path(); saveAs() also makes `path` the document's path.
   Status save();
   Status saveAs(const std::filesystem::path& path);
+
+  // Replaces the face (a transfer's result): the scene's face paths and the mask. The scene's
+  // channels must name ids of the new mask (else an Error and nothing changes). The pose keeps
+  // its values when the new mask has the same actions and wrinkles (a transferred mask does)
+  // and the undo history stays; otherwise both are reset. Not an undoable edit: the transfer
+  // panel's own history holds the point placements that made the mask.
+  Status replaceFace(SceneFace face, WrinkleMask mask);
+  // A document recovered from an autosave: the autosave's scene (and the mask it names), with
+  // `path` as its file and dirty against what `path` holds now (the user's file is never
+  // touched until saved).
+  static Expected<ViewerDocument> recover(const std::filesystem::path& autosave,
+                                          const std::filesystem::path& path);
 
  private:
   friend class ViewerEdit;
