@@ -318,9 +318,9 @@ void ViewerDevices::drawPanels(Viewer& viewer) {
 void ViewerDevices::drawDevicesPanel(Viewer& viewer) {
   const ViewerLayout& l = viewer.layout();
   ImGui::SetNextWindowPos(
-      ImVec2(float(l.viewportX + l.viewportWidth) - 430.0f, float(l.viewportY) + 8.0f),
+      ImVec2(float(l.viewportX + l.viewportWidth) - 388.0f, float(l.viewportY) + 8.0f),
       ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(420.0f, 330.0f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(380.0f, 270.0f), ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Devices", &showDevices, ImGuiWindowFlags_NoSavedSettings)) {
     ImGui::End();
     return;
@@ -370,9 +370,9 @@ void ViewerDevices::drawDevicesPanel(Viewer& viewer) {
 void ViewerDevices::drawDialBox(Viewer& viewer) {
   const ViewerLayout& l = viewer.layout();
   ImGui::SetNextWindowPos(
-      ImVec2(float(l.viewportX) + 8.0f, float(l.viewportY + l.viewportHeight) - 238.0f),
+      ImVec2(float(l.viewportX) + 8.0f, float(l.viewportY + l.viewportHeight) - 218.0f),
       ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(470.0f, 230.0f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(480.0f, 210.0f), ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Virtual dial box", &showDialBox, ImGuiWindowFlags_NoSavedSettings)) {
     ImGui::End();
     return;
@@ -387,13 +387,13 @@ void ViewerDevices::drawDialBox(Viewer& viewer) {
         if (c.name == control) return c.bound;
     return "";
   };
-  auto shortTarget = [](std::string t) {
-    for (const char* p : {"action:", "command:", "emphasis:"})
+  auto shortTarget = [](std::string t, size_t n) {
+    for (const char* p : {"action:", "command:", "emphasis:", "preset:"})
       if (t.rfind(p, 0) == 0) t = t.substr(std::string(p).size());
-    return t.size() > 11 ? t.substr(0, 11) : t;
+    return t.size() > n ? t.substr(0, n) : t;
   };
   ImDrawList* draw = ImGui::GetWindowDrawList();
-  constexpr float kSize = 46.0f;
+  constexpr float kSize = 40.0f;
   for (int k = 0; k < hid::kVirtualKnobs; ++k) {
     if (k % 8 != 0) ImGui::SameLine();
     ImGui::BeginGroup();
@@ -427,7 +427,7 @@ void ViewerDevices::drawDialBox(Viewer& viewer) {
     const std::string bound = boundOf(control);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("%s: %s", control.c_str(), bound.empty() ? "unbound" : bound.c_str());
-    ImGui::TextDisabled("%s", bound.empty() ? "-" : shortTarget(bound).c_str());
+    ImGui::TextDisabled("%s", bound.empty() ? "-" : shortTarget(bound, 6).c_str());
     ImGui::PopID();
     ImGui::EndGroup();
   }
@@ -441,7 +441,7 @@ void ViewerDevices::drawDialBox(Viewer& viewer) {
     const std::string bound = boundOf(control);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("%s: %s", control.c_str(), bound.empty() ? "unbound" : bound.c_str());
-    ImGui::TextDisabled("%s", bound.empty() ? "-" : shortTarget(bound).substr(0, 5).c_str());
+    ImGui::TextDisabled("%s", bound.empty() ? "-" : shortTarget(bound, 3).c_str());
     ImGui::PopID();
     ImGui::EndGroup();
   }
@@ -451,9 +451,9 @@ void ViewerDevices::drawDialBox(Viewer& viewer) {
     if (b % 4 != 0) ImGui::SameLine();
     const std::string control = "Button " + std::to_string(b + 1);
     const std::string bound = boundOf(control);
-    const std::string label =
-        (bound.empty() ? std::to_string(b + 1) : shortTarget(bound)) + "##vb" + std::to_string(b);
-    if (ImGui::Button(label.c_str(), ImVec2(62.0f, 30.0f))) box_.click(b);
+    const std::string label = (bound.empty() ? std::to_string(b + 1) : shortTarget(bound, 9)) +
+                              "##vb" + std::to_string(b);
+    if (ImGui::Button(label.c_str(), ImVec2(74.0f, 30.0f))) box_.click(b);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("%s: %s", control.c_str(), bound.empty() ? "unbound" : bound.c_str());
   }
