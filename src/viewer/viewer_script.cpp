@@ -9,6 +9,7 @@
 #include "mimic/hid/keymap.h"
 #include "mimic/hid/recording.h"
 #include "mimic/io/mesh_io.h"
+#include "mimic/mask/mask_edit.h"
 #include "mimic/util/atomic_file.h"
 #include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/recent_files.h"
@@ -35,7 +36,20 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"age", {"YEARS:n"}, "set the age slider"},
       {"emphasis", {"WRINKLE:w", "VALUE:n"}, "set a wrinkle's emphasis"},
       {"select", {"WRINKLE:w"}, "select a wrinkle (none: clear the selection)"},
-      {"overlay", {"wrinkles|points|wireframe|timings:w", "on|off:b"}, "toggle an overlay"},
+      {"overlay",
+       {"wrinkles|points|wireframe|timings|muscles|forces|cylinder:w", "on|off:b"},
+       "toggle an overlay"},
+      {"mask-edit", {"on|off:b"}, "mask editing: control points show and drag"},
+      {"select-point", {"I:i", "J:i"}, "select control point (I, J) (-1 -1: none)"},
+      {"move-point", {"I:i", "J:i", "DX:n", "DY:n", "DZ:n"}, "move a control point by mm"},
+      {"drag-point", {"I:i", "J:i", "X:n", "Y:n"}, "drag a control point to window pixel (X, Y)"},
+      {"rename-wrinkle", {"WRINKLE:w", "NEW:w"}, "rename a wrinkle of the mask"},
+      {"delete-wrinkle", {"WRINKLE:w"}, "delete a wrinkle of the mask"},
+      {"add-wrinkle",
+       {"ID:w", "u|v:w", "LINE:i", "FROM:i", "TO:i", "[symmetric|asymmetric]:w"},
+       "add a wrinkle along knot line LINE from knot FROM to TO"},
+      {"insert-knot", {"u|v:w", "AT:n"}, "insert a knot line of the mask at parameter AT"},
+      {"mask-emphasis", {"WRINKLE:w", "VALUE:n"}, "set a wrinkle's emphasis in the mask"},
       {"camera", {"YAW:n", "PITCH:n"}, "look from this direction and frame the face"},
       {"orbit", {"DX:n", "DY:n"}, "orbit as a left drag of (DX, DY) pixels does"},
       {"pan", {"DX:n", "DY:n"}, "pan as a middle drag of (DX, DY) pixels does"},
@@ -117,8 +131,9 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"settle", {}, "simulate the skin to rest under the current pose"},
       {"click", {"X:n", "Y:n"}, "left click at window pixel (X, Y)"},
       {"drag",
-       {"X0:n", "Y0:n", "X1:n", "Y1:n", "[left|middle|right]:w"},
-       "drag with a mouse button"},
+       {"X0:n", "Y0:n", "X1:n", "Y1:n", "[left|middle|right]:w", "[hold]:w"},
+       "drag with a mouse button (hold: keep it down until `release`, for a screenshot)"},
+      {"release", {}, "release the button a `drag ... hold` keeps down"},
       {"open", {"PATH:p"}, "open a scene, as File > Open (a bad file goes to the status line)"},
       {"save", {"[PATH]:p"}, "save the scene (to PATH: save as)"},
       {"quit", {}, "quit as the window's close button (prompts on unsaved changes)"},
@@ -247,9 +262,20 @@ Status checkLine(const std::vector<std::string>& words) {
       words[3] != "bezier")
     return Error{"interpolation: mode '" + words[3] + "' must be constant, linear or bezier"};
   if (words[0] == "overlay" && words[1] != "wrinkles" && words[1] != "points" &&
-      words[1] != "wireframe" && words[1] != "timings")
-    return Error{"overlay: '" + words[1] + "' must be wrinkles, points, wireframe or timings"};
-  if (words[0] == "drag" && given == 5 && words[5] != "left" && words[5] != "middle" &&
+      words[1] != "wireframe" && words[1] != "timings" && words[1] != "muscles" &&
+      words[1] != "forces" && words[1] != "cylinder")
+    return Error{"overlay: '" + words[1] +
+                 "' must be wrinkles, points, wireframe, timings, muscles, forces or cylinder"};
+  if ((words[0] == "add-wrinkle" || words[0] == "insert-knot") &&
+      words[words[0] == "add-wrinkle" ? 2 : 1] != "u" &&
+      words[words[0] == "add-wrinkle" ? 2 : 1] != "v")
+    return Error{words[0] + ": the axis must be u or v"};
+  if (words[0] == "add-wrinkle" && given == 6 && words[6] != "symmetric" &&
+      words[6] != "asymmetric")
+    return Error{"add-wrinkle: kind '" + words[6] + "' must be symmetric or asymmetric"};
+  if (words[0] == "drag" && given == 6 && words[6] != "hold")
+    return Error{"drag: the sixth word must be 'hold', got '" + words[6] + "'"};
+  if (words[0] == "drag" && given >= 5 && words[5] != "left" && words[5] != "middle" &&
       words[5] != "right")
     return Error{"drag: button '" + words[5] + "' must be left, middle or right"};
   if (words[0] == "hid" && words[1] == "replay" && given != 2)
@@ -325,10 +351,12 @@ class Runner {
   std::optional<ActionError> run(const std::vector<std::string>& w);
 
  private:
-  Status drawFrame(double elapsed, const OffscreenMouse& mouse = {}) {
+  Status drawFrame(double elapsed, const OffscreenMouse& mouse) {
     ++summary_.framesDrawn;
     return host_.frame(elapsed, mouse);
   }
+  // A frame with the mouse where a held drag left it, else outside the window.
+  Status drawFrame(double elapsed) { return drawFrame(elapsed, held_ ? *held_ : OffscreenMouse{}); }
   void log(const std::string& line) {
     if (options_.log) options_.log(line);
   }
@@ -340,7 +368,11 @@ class Runner {
     if (st) return std::nullopt;
     return ActionError{st.error().message, false};
   }
-  std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button);
+  std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button,
+                                  bool hold = false);
+  std::optional<ActionError> release();
+  // The mask editor's actions; nullopt when `w` is not one of them.
+  std::optional<std::optional<ActionError>> runMaskAction(const std::vector<std::string>& w);
   std::optional<ActionError> runDevices(const std::vector<std::string>& w);
   std::optional<std::optional<ActionError>> runCurveAction(const std::vector<std::string>& w);
 
@@ -348,9 +380,21 @@ class Runner {
   Viewer& viewer_;
   const ScriptOptions& options_;
   ScriptSummary& summary_;
+  std::optional<OffscreenMouse> held_;  // a drag held down
 };
 
-std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button) {
+std::optional<ActionError> Runner::release() {
+  if (!held_) return std::nullopt;
+  OffscreenMouse m = *held_;
+  held_.reset();
+  for (bool& b : m.down) b = false;
+  if (auto e = failed(drawFrame(0.0, m))) return e;
+  return failed(drawFrame(0.0, OffscreenMouse{}));
+}
+
+std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button,
+                                        bool hold) {
+  if (auto e = release()) return e;
   OffscreenMouse m;
   m.x = x0;
   m.y = y0;
@@ -364,10 +408,64 @@ std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, 
     m.y = y0 + (y1 - y0) * float(i) / kSteps;
     if (auto e = failed(drawFrame(0.0, m))) return e;
   }
+  if (hold) {
+    held_ = m;
+    return std::nullopt;
+  }
   m.down[button] = false;
   if (auto e = failed(drawFrame(0.0, m))) return e;
   m.x = m.y = -1.0f;
   return failed(drawFrame(0.0, m));
+}
+
+std::optional<std::optional<ActionError>> Runner::runMaskAction(const std::vector<std::string>& w) {
+  ViewerDocument& doc = viewer_.document();
+  const std::string& a = w[0];
+  auto num = [&](size_t i) { return *parseNumber(w[i]); };
+  auto integer = [&](size_t i) { return *parseInt(w[i]); };
+  auto wrinkle = [&](const std::string& id) -> std::optional<ActionError> {
+    if (doc.mask().findWrinkle(id)) return std::nullopt;
+    return ActionError{"unknown wrinkle '" + id + "'"};
+  };
+  if (a == "mask-edit") {
+    viewer_.setMaskEditing(w[1] == "on");
+    return std::optional<ActionError>{};
+  }
+  if (a == "select-point") return refused(viewer_.selectControlPoint(integer(1), integer(2)));
+  if (a == "move-point") {
+    const ControlGrid& g = doc.mask().grid;
+    const int i = integer(1), j = integer(2);
+    if (auto e = refused(viewer_.selectControlPoint(i, j))) return e;
+    return refused(viewer_.moveControlPoint(i, j, g.at(i, j) + glm::dvec3(num(3), num(4), num(5))));
+  }
+  if (a == "drag-point")
+    return refused(
+        viewer_.dragControlPointTo(integer(1), integer(2), float(num(3)), float(num(4))));
+  if (a == "rename-wrinkle") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(renameWrinkle(w[1], w[2])));
+  }
+  if (a == "delete-wrinkle") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(deleteWrinkle(w[1])));
+  }
+  if (a == "mask-emphasis") {
+    if (auto e = wrinkle(w[1])) return e;
+    return refused(doc.editMask(setWrinkleEmphasis(w[1], num(2))));
+  }
+  if (a == "add-wrinkle") {
+    Wrinkle wr;
+    wr.id = w[1];
+    wr.axis = w[2] == "u" ? IsoAxis::U : IsoAxis::V;
+    wr.line = integer(3);
+    wr.from = integer(4);
+    wr.to = integer(5);
+    wr.kind = w.size() == 7 && w[6] == "asymmetric" ? BulgeKind::Asymmetric : BulgeKind::Symmetric;
+    return refused(doc.editMask(addWrinkle(wr)));
+  }
+  if (a == "insert-knot")
+    return refused(doc.editMask(insertKnotLine(w[1] == "u" ? IsoAxis::U : IsoAxis::V, num(2))));
+  return std::nullopt;
 }
 
 // The curve editor's actions; nullopt when `w` is not one of them.
@@ -482,9 +580,13 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     (w[1] == "wrinkles"    ? o.wrinkles
      : w[1] == "points"    ? o.points
      : w[1] == "wireframe" ? o.wireframe
+     : w[1] == "muscles"   ? o.muscles
+     : w[1] == "forces"    ? o.forces
+     : w[1] == "cylinder"  ? o.cylinder
                            : o.timings) = on;
     return std::nullopt;
   }
+  if (auto handled = runMaskAction(w)) return *handled;
   if (a == "camera") {
     if (std::abs(num(2)) >= 89.0) return ActionError{"camera: pitch must be within (-89, 89)"};
     viewer_.camera().yawDegrees = float(num(1));
@@ -646,8 +748,9 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
   if (a == "click") return drag(float(num(1)), float(num(2)), float(num(1)), float(num(2)), 0);
   if (a == "drag") {
     const int button = w.size() < 6 || w[5] == "left" ? 0 : w[5] == "right" ? 1 : 2;
-    return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button);
+    return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button, w.size() == 7);
   }
+  if (a == "release") return release();
   if (a == "open") {
     if (!viewer_.openScene(w[1])) log("status: " + viewer_.status());
     return std::nullopt;
