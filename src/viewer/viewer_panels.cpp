@@ -85,6 +85,8 @@ void Viewer::drawMenu() {
     if (ImGui::MenuItem("Edit mask", nullptr, maskEditor_.editing))
       setMaskEditing(!maskEditor_.editing);
     ImGui::Separator();
+    devices_->drawMenuItems();
+    ImGui::Separator();
     if (ImGui::MenuItem("Frame all", "F")) frameAll();
     ImGui::EndMenu();
   }
@@ -134,6 +136,7 @@ void Viewer::drawActionsPanel() {
       }
       if (ImGui::IsItemDeactivated()) ui.sliderDrag.clear();
       if (ImGui::IsItemHovered() && !a.facs.empty()) ImGui::SetTooltip("%s", a.facs.c_str());
+      devices_->sliderHook(key, lo, hi);
     }
     ImGui::TreePop();
   }
@@ -157,6 +160,7 @@ void Viewer::drawFacePanel() {
     ui.sliderDrag = "age";
   }
   if (ImGui::IsItemDeactivated()) ui.sliderDrag.clear();
+  devices_->sliderHook("age", ageLo, ageHi);
   ImGui::PopItemWidth();
   ImGui::Separator();
   ImGui::TextUnformatted("Overlays");
@@ -202,6 +206,7 @@ void Viewer::drawFacePanel() {
         ui.sliderDrag = key;
       }
       if (ImGui::IsItemDeactivated()) ui.sliderDrag.clear();
+      devices_->sliderHook(key, lo, hi);
     }
     ImGui::PopID();
   }
@@ -315,11 +320,8 @@ void Viewer::drawPopups() {
 
 void Viewer::handleShortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || !io.KeyCtrl) {
-    if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false))
-      setPlaying(!playing_);
-    return;
-  }
+  // Space and the other plain keys are the keymap's (ViewerDevices::handleKeys).
+  if (io.WantTextInput || !io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false)) {
     if (io.KeyShift)
       redo();

@@ -41,6 +41,7 @@
 #include "mimic/util/expected.h"
 #include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/orbit_camera.h"
+#include "mimic/viewer/viewer_devices.h"
 #include "mimic/viewer/playback_clock.h"
 #include "mimic/viewer/viewer_document.h"
 #include "mimic/viewer/viewer_mask.h"
@@ -55,6 +56,7 @@ struct ViewerOptions {
   int samples = 4;                 // viewport multisampling
   double maxSimulatedFrame = 0.1;  // s of skin simulated per displayed frame at most, > 0
   std::optional<std::filesystem::path> shaderDirectory;
+  ViewerDeviceOptions devices;  // HID devices, keymap, virtual dial box (viewer_devices.h)
   // Autosave (autosave.h): every this many seconds of real time with unsaved changes; 0: never.
   double autosaveSeconds = 60.0;
   // Where recent.json and the autosaves live; empty: userConfigDirectory(), userStateDirectory().
@@ -118,6 +120,7 @@ class Viewer {
   bool statusIsError() const { return statusError_; }
 
   ViewerOverlays& overlays() { return overlays_; }
+  ViewerDevices& devices() { return *devices_; }
   OrbitCamera& camera() { return camera_; }
   void frameAll();
   // -1: none.
@@ -258,6 +261,7 @@ class Viewer {
   uint64_t lastSlider_ = 0;
   MaskEditorState maskEditor_;
   std::unique_ptr<Ui> ui_;
+  std::unique_ptr<ViewerDevices> devices_;
   std::unique_ptr<TransferPanel> transfer_;
   std::unique_ptr<ViewerFiles> files_;
   void* imgui_ = nullptr;  // ImGuiContext

@@ -130,6 +130,12 @@ class ViewerDocument {
   };
   Status editCurves(const std::string& label, std::vector<CurveChange> changes);
 
+  // Recording a take from devices (viewer_devices.h). previewValue() shows a value on the
+  // sliders without an undo entry (the take is the entry); applyTake() replaces the scene's
+  // channels with the take's as one undoable edit whose undo restores the channels exactly and
+  // the pose to `poseBefore` (the pose when the take began).
+  Status previewValue(const ChannelTarget& target, double value);
+  Status applyTake(std::vector<Channel> channels, Pose poseBefore, const std::string& label);
   // Mask edits (undoable; see the contract above). An Error (the command's) changes nothing.
   Status editMask(std::unique_ptr<MaskCommand> command);
   // Where save() writes the edited mask: "<scene stem>.mask.json" beside the scene.
@@ -167,6 +173,7 @@ class ViewerDocument {
   friend class CurveEdit;
   friend class SceneEdit;
   friend class CompoundEdit;
+  friend class TakeEdit;
   friend class MaskEdit;
 
   ViewerDocument() = default;
