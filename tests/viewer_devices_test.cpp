@@ -15,6 +15,7 @@
 #include "mimic/mask/mask_io.h"
 #include "mimic/viewer/viewer_host.h"
 #include "mimic/viewer/viewer_script.h"
+#include "viewer_test_support.h"
 
 namespace mimic {
 namespace {
@@ -35,18 +36,11 @@ class ViewerDevicesTest : public ::testing::Test {
     Expected<ViewerDocument> doc = ViewerDocument::create(scene, referenceMask());
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
-    options.samples = 1;
     options.devices.profileFolders = {std::filesystem::path(MIMIC_SOURCE_DIR) / "data/devices",
                                       tempDir() / "user"};
     options.devices.userFolder = tempDir() / "user";
     options.devices.keymapFile = tempDir() / "no-keymap.json";
-    Expected<std::unique_ptr<OffscreenViewer>> host =
-        OffscreenViewer::create(std::move(*doc), 900, 600, options);
-    if (!host) {
-      skipReason_ = host.error().message;
-      return;
-    }
-    host_ = std::move(*host).release();
+    host_ = openSharedViewer(std::move(doc), 900, 600, options, tempDir(), &skipReason_);
   }
   static void TearDownTestSuite() {
     delete host_;
@@ -57,10 +51,7 @@ class ViewerDevicesTest : public ::testing::Test {
     if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
   }
   ScriptSummary run(const std::string& text) {
-    Expected<Script> script = parseScript(text, "test.script");
-    EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
-    if (!script) return {false, true, script.error().message};
-    ScriptSummary s = runScript(*script, *host_);
+    ScriptSummary s = runScriptText(*host_, text);
     EXPECT_TRUE(s.ok) << s.message;
     return s;
   }

@@ -19,6 +19,7 @@
 #include "mimic/viewer/viewer_document.h"
 #include "mimic/viewer/viewer_host.h"
 #include "mimic/viewer/viewer_script.h"
+#include "viewer_test_support.h"
 
 namespace mimic {
 namespace {
@@ -457,14 +458,7 @@ class MaskEditorViewer : public ::testing::Test {
         ViewerDocument::create(Scene{}, referenceMask(), tempDir() / "viewer.mimic");
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
-    options.samples = 1;
-    Expected<std::unique_ptr<OffscreenViewer>> host =
-        OffscreenViewer::create(std::move(*doc), kWidth, kHeight, options);
-    if (!host) {
-      skipReason_ = host.error().message;
-      return;
-    }
-    host_ = std::move(*host).release();
+    host_ = openSharedViewer(std::move(doc), kWidth, kHeight, options, tempDir(), &skipReason_);
   }
   static void TearDownTestSuite() {
     delete host_;
@@ -475,12 +469,7 @@ class MaskEditorViewer : public ::testing::Test {
     if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
     original_ = serializeMask(referenceMask());
   }
-  ScriptSummary run(const std::string& text) {
-    Expected<Script> script = parseScript(text, "test.script");
-    EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
-    if (!script) return {false, true, script.error().message};
-    return runScript(*script, *host_);
-  }
+  ScriptSummary run(const std::string& text) { return runScriptText(*host_, text); }
   Viewer& viewer() { return host_->viewer(); }
   // Window pixel of a world point in the viewport.
   glm::vec2 windowPixel(const glm::vec3& world) {

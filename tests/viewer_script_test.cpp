@@ -16,6 +16,7 @@
 #include "mimic/anim/frame_evaluator.h"
 #include "mimic/mask/mask_io.h"
 #include "mimic/viewer/viewer_host.h"
+#include "viewer_test_support.h"
 
 namespace mimic {
 namespace {
@@ -40,14 +41,7 @@ class ViewerScript : public ::testing::Test {
     Expected<ViewerDocument> doc = ViewerDocument::create(Scene{}, referenceMask());
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
-    options.samples = 1;  // llvmpipe: keep frames cheap
-    Expected<std::unique_ptr<OffscreenViewer>> host =
-        OffscreenViewer::create(std::move(*doc), kWidth, kHeight, options);
-    if (!host) {
-      skipReason_ = host.error().message;
-      return;
-    }
-    host_ = std::move(*host).release();
+    host_ = openSharedViewer(std::move(doc), kWidth, kHeight, options, tempDir(), &skipReason_);
   }
   static void TearDownTestSuite() {
     delete host_;
@@ -59,12 +53,7 @@ class ViewerScript : public ::testing::Test {
   }
 
   // Runs script text on the shared viewer; fails the test with the script's message.
-  ScriptSummary run(const std::string& text) {
-    Expected<Script> script = parseScript(text, "test.script");
-    EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
-    if (!script) return {false, true, script.error().message};
-    return runScript(*script, *host_);
-  }
+  ScriptSummary run(const std::string& text) { return runScriptText(*host_, text); }
   Viewer& viewer() { return host_->viewer(); }
   std::vector<glm::vec3> positions() { return viewer().displayedMesh().positions; }
 

@@ -18,6 +18,7 @@
 #include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/viewer_host.h"
 #include "mimic/viewer/viewer_script.h"
+#include "viewer_test_support.h"
 
 namespace mimic {
 namespace {
@@ -54,14 +55,7 @@ class Timeline : public ::testing::Test {
     Expected<ViewerDocument> doc = ViewerDocument::create(testScene(), referenceMask());
     ASSERT_TRUE(doc.ok()) << doc.error().message;
     ViewerOptions options;
-    options.samples = 1;
-    Expected<std::unique_ptr<OffscreenViewer>> host =
-        OffscreenViewer::create(std::move(*doc), kWidth, kHeight, options);
-    if (!host) {
-      skipReason_ = host.error().message;
-      return;
-    }
-    host_ = std::move(*host).release();
+    host_ = openSharedViewer(std::move(doc), kWidth, kHeight, options, tempDir(), &skipReason_);
   }
   static void TearDownTestSuite() {
     delete host_;
@@ -78,19 +72,11 @@ class Timeline : public ::testing::Test {
   }
 
   ScriptSummary run(const std::string& text) {
-    Expected<Script> script = parseScript(text, "test.script");
-    EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
-    if (!script) return {false, true, script.error().message};
-    ScriptSummary s = runScript(*script, *host_);
+    ScriptSummary s = runScriptText(*host_, text);
     EXPECT_TRUE(s.ok) << s.message;
     return s;
   }
-  ScriptSummary runFailing(const std::string& text) {
-    Expected<Script> script = parseScript(text, "test.script");
-    EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
-    if (!script) return {false, true, script.error().message};
-    return runScript(*script, *host_);
-  }
+  ScriptSummary runFailing(const std::string& text) { return runScriptText(*host_, text); }
   // Whole pixels, so that the script's words are exactly the positions the test computes with.
   static std::string at(glm::vec2 p) {
     return std::to_string(int(p.x)) + " " + std::to_string(int(p.y));

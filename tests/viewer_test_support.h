@@ -1,0 +1,44 @@
+#pragma once
+// A viewer shared by one test suite, made once offscreen (EGL surfaceless) with one sample per
+// pixel (llvmpipe: cheap frames) and its configuration and state folders inside the suite's
+// temporary folder, so no test reads or writes the user's recent files or autosaves.
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "mimic/viewer/viewer_host.h"
+#include "mimic/viewer/viewer_script.h"
+
+namespace mimic {
+
+// The viewer, released to the suite (which deletes it in TearDownTestSuite), or null with
+// *why saying why it could not be made (no EGL here: the suite's tests then skip).
+inline OffscreenViewer* openSharedViewer(Expected<ViewerDocument> doc, int width, int height,
+                                         ViewerOptions options, const std::filesystem::path& dir,
+                                         std::string* why) {
+  EXPECT_TRUE(doc.ok()) << (doc.ok() ? "" : doc.error().message);
+  if (!doc) return nullptr;
+  options.samples = 1;
+  if (options.configDirectory.empty()) options.configDirectory = dir / "config";
+  if (options.stateDirectory.empty()) options.stateDirectory = dir / "state";
+  Expected<std::unique_ptr<OffscreenViewer>> host =
+      OffscreenViewer::create(std::move(*doc), width, height, options);
+  if (!host) {
+    *why = host.error().message;
+    return nullptr;
+  }
+  return std::move(*host).release();
+}
+
+// Runs script text (named test.script in messages) on the viewer; a script that does not parse
+// fails the test and comes back as a failed summary.
+inline ScriptSummary runScriptText(OffscreenViewer& host, const std::string& text) {
+  Expected<Script> script = parseScript(text, "test.script");
+  EXPECT_TRUE(script.ok()) << (script.ok() ? "" : script.error().message);
+  if (!script) return {false, true, script.error().message};
+  return runScript(*script, host);
+}
+
+}  // namespace mimic
