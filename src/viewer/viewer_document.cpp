@@ -692,11 +692,12 @@ Status ViewerDocument::replaceFace(SceneFace face, WrinkleMask mask) {
   // Mask edits in the history describe the old mask (maskui): a new one drops them, and the
   // rig is rebuilt from it.
   const bool maskChanged = serializeMask(mask) != serializeMask(mask_);
-  const bool maskEdits = std::any_of(undo_.begin(), undo_.end(), [](const auto& e) {
-    return dynamic_cast<const MaskEdit*>(e.get()) != nullptr;
-  }) || std::any_of(redo_.begin(), redo_.end(), [](const auto& e) {
-    return dynamic_cast<const MaskEdit*>(e.get()) != nullptr;
-  });
+  const bool maskEdits =
+      std::any_of(
+          undo_.begin(), undo_.end(),
+          [](const auto& e) { return dynamic_cast<const MaskEdit*>(e.get()) != nullptr; }) ||
+      std::any_of(redo_.begin(), redo_.end(),
+                  [](const auto& e) { return dynamic_cast<const MaskEdit*>(e.get()) != nullptr; });
   if (maskChanged) ++maskRevision_;
   scene_.face = std::move(face);
   mask_ = std::move(mask);

@@ -168,7 +168,7 @@ class Mapper {
   std::map<const Binding*, double> lastTarget_;  // soft takeover: the knob's previous target
   std::map<const Binding*, bool> engaged_;
   std::map<const Binding*, double> knob_;  // absolute bindings: the knob's last target value
-  std::map<int, double> deflection_;  // rate bindings: the control's current deflection
+  std::map<int, double> deflection_;       // rate bindings: the control's current deflection
 };
 
 }  // namespace mimic::hid

@@ -41,8 +41,8 @@
 #include "mimic/util/expected.h"
 #include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/orbit_camera.h"
-#include "mimic/viewer/viewer_devices.h"
 #include "mimic/viewer/playback_clock.h"
+#include "mimic/viewer/viewer_devices.h"
 #include "mimic/viewer/viewer_document.h"
 #include "mimic/viewer/viewer_mask.h"
 
