@@ -569,18 +569,6 @@ TEST_F(MaskEditorViewer, ScriptEditsSaveAndReload) {
   EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
 }
 
-// Mean absolute difference of two images over a rectangle.
-double meanDifference(const RgbaImage& a, const RgbaImage& b, int x0, int y0, int x1, int y1) {
-  double sum = 0.0;
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const size_t k = (size_t(y) * size_t(a.width) + size_t(x)) * 4 + c;
-        sum += std::abs(int(a.rgba[k]) - int(b.rgba[k]));
-      }
-  return sum / (3.0 * (x1 - x0) * (y1 - y0));
-}
-
 TEST_F(MaskEditorViewer, OverlaysChangeTheViewportOnly) {
   const std::filesystem::path dir = tempDir();
   ASSERT_TRUE(

@@ -69,18 +69,6 @@ double maxDistance(const std::vector<glm::vec3>& a, const std::vector<glm::vec3>
   return d;
 }
 
-// Mean absolute difference of two RGBA images over a rectangle, per channel.
-double meanDifference(const RgbaImage& a, const RgbaImage& b, int x0, int y0, int x1, int y1) {
-  double sum = 0.0;
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const size_t i = (size_t(y) * size_t(a.width) + size_t(x)) * 4 + c;
-        sum += std::abs(int(a.rgba[i]) - int(b.rgba[i]));
-      }
-  return sum / (3.0 * (x1 - x0) * (y1 - y0));
-}
-
 TEST_F(ViewerScript, ScreenshotShowsTheFaceAndThePanels) {
   const std::filesystem::path png = tempDir() / "face.png";
   const ScriptSummary s = run("screenshot " + png.string());

@@ -2,12 +2,14 @@
 // A viewer shared by one test suite, made once offscreen (EGL surfaceless) with one sample per
 // pixel (llvmpipe: cheap frames) and its configuration and state folders inside the suite's
 // temporary folder, so no test reads or writes the user's recent files or autosaves.
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "mimic/render/png_io.h"
 #include "mimic/viewer/viewer_host.h"
 #include "mimic/viewer/viewer_script.h"
 
@@ -30,6 +32,20 @@ inline OffscreenViewer* openSharedViewer(Expected<ViewerDocument> doc, int width
     return nullptr;
   }
   return std::move(*host).release();
+}
+
+// Mean absolute difference of two RGBA images over the rectangle [x0, x1) x [y0, y1), per
+// colour channel (alpha ignored).
+inline double meanDifference(const RgbaImage& a, const RgbaImage& b, int x0, int y0, int x1,
+                             int y1) {
+  double sum = 0.0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const size_t i = (size_t(y) * size_t(a.width) + size_t(x)) * 4 + size_t(c);
+        sum += std::abs(int(a.rgba[i]) - int(b.rgba[i]));
+      }
+  return sum / (3.0 * (x1 - x0) * (y1 - y0));
 }
 
 // Runs script text (named test.script in messages) on the viewer; a script that does not parse

@@ -133,7 +133,15 @@ Status Viewer::rebuildFace(bool keepView) {
 }
 
 Status Viewer::openScene(const std::filesystem::path& path) {
-  Expected<ViewerDocument> doc = ViewerDocument::open(path);
+  if (Status st = adoptDocument(ViewerDocument::open(path), path.string()); !st) return st;
+  playing_ = false;
+  ui_->curveEditor = CurveEditor{};
+  setStatus("opened " + path.string(), false);
+  afterOpen();
+  return {};
+}
+
+Status Viewer::adoptDocument(Expected<ViewerDocument> doc, const std::string& source) {
   if (!doc) {
     setStatus(doc.error().message, true);
     return doc.error();
@@ -142,13 +150,9 @@ Status Viewer::openScene(const std::filesystem::path& path) {
   document_ = std::move(*doc);
   if (Status st = rebuildFace(); !st) {
     document_ = std::move(previous);
-    setStatus(path.string() + ": " + st.error().message, true);
+    setStatus(source + ": " + st.error().message, true);
     return st;
   }
-  playing_ = false;
-  ui_->curveEditor = CurveEditor{};
-  setStatus("opened " + path.string(), false);
-  afterOpen();
   return {};
 }
 

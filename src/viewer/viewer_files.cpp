@@ -143,18 +143,10 @@ Status Viewer::recover(bool accept) {
     setStatus("discarded the autosave", false);
     return {};
   }
-  Expected<ViewerDocument> doc = ViewerDocument::recover(autosave, document_.path());
-  if (!doc) {
-    setStatus(doc.error().message, true);
-    return doc.error();
-  }
-  ViewerDocument previous = std::move(document_);
-  document_ = std::move(*doc);
-  if (Status st = rebuildFace(); !st) {
-    document_ = std::move(previous);
-    setStatus(autosave.string() + ": " + st.error().message, true);
+  if (Status st =
+          adoptDocument(ViewerDocument::recover(autosave, document_.path()), autosave.string());
+      !st)
     return st;
-  }
   // The autosave stays until the next clean save, in case this session crashes too.
   f.autosavedRevision = document_.sceneRevision();
   setStatus("recovered the unsaved changes from " + autosave.string() + " (not saved yet)", false);

@@ -196,6 +196,9 @@ class Viewer {
   explicit Viewer(ViewerDocument document);
   // keepView: after a mask edit (camera, selection and face source stay).
   Status rebuildFace(bool keepView = false);
+  // Makes `doc` the open document and builds its face; on any error keeps the current document,
+  // and puts the error on the status line (a face that cannot be built is named by `source`).
+  Status adoptDocument(Expected<ViewerDocument> doc, const std::string& source);
   void simulate(double elapsed);
   void goLive();
   Status showTimelineFrame();
