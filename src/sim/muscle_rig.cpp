@@ -24,17 +24,16 @@ double smoothstep(double a, double b, double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
-double ellipticRadius(const MaskZone& z, glm::dvec2 uv) {
-  const glm::dvec2 q = (uv - z.centre) / z.radii;
-  return std::sqrt(q.x * q.x + q.y * q.y);
-}
-
 // The jaw moves the skin below the mouth line: a band across the lips in v, fading laterally.
 double jawWeight(const MaskZone& z, glm::dvec2 uv) {
   const double below = 1.0 - smoothstep(z.centre.y - z.radii.y, z.centre.y + z.radii.y, uv.y);
   const double lateral = std::abs(uv.x - z.centre.x) / z.radii.x;
   return below * (1.0 - smoothstep(std::max(z.inner, 0.0), 1.0, lateral));
 }
+
+// Across a closed sphincter's slit, the fraction of the zone's short radius over which the pull
+// across the slit comes in (the lips' and the lids' height).
+constexpr double kSlitTaper = 0.35;
 
 struct Node {
   glm::dvec3 p, n;
@@ -143,10 +142,16 @@ class FieldBuilder {
         return s * t * direction(tangential(-fibre, x.n));
       }
       case ForceType::Sphincter:
-        return s * ellipticRadius(f.zone, x.uv) * direction(tangential(o - x.p, x.n));
-      case ForceType::Pucker:
-        return s *
-               (ellipticRadius(f.zone, x.uv) * direction(tangential(o - x.p, x.n)) + f.param * x.n);
+        return s * closedRingPull(f, o, x);
+      case ForceType::Pucker: {
+        // The lips protrude: each node is pushed along its own normal by the share of it that
+        // faces the mouth's forward direction (the normal at the ring's centre). The mouth line
+        // is a groove whose walls face each other; pushed along their full normals they would
+        // close the groove onto itself.
+        const glm::dvec3 forward = surface_.evaluate(f.zone.centre.x, f.zone.centre.y).normal;
+        const double facing = std::max(0.0, glm::dot(x.n, forward));
+        return s * (closedRingPull(f, o, x) + f.param * facing * x.n);
+      }
       case ForceType::Lid: {
         // Upper lid (above the fissure) slides down, the lower lid up by its share `param`;
         // the sign changes smoothly over a tenth of the zone's height.
@@ -168,6 +173,25 @@ class FieldBuilder {
         break;
     }
     return glm::dvec3(0.0);
+  }
+
+  // A ring of muscle around a closed slit (the mouth, the eye) contracting toward its centre.
+  // Each point is drawn in by the same fraction of its distance in millimetres (a uniform
+  // shortening), so the pull is |P - O| / R of full strength, R the zone's long radius. Where
+  // the ring is closed its two halves already touch: the part of the pull across the slit (along
+  // v) tapers to zero at the slit, over kSlitTaper of the zone's short radius, and only the pull
+  // along the slit (narrowing it) reaches it. Pulling two lips together across a closed mouth
+  // line, as a point sink does, folds the skin of the line onto itself.
+  glm::dvec3 closedRingPull(const ForceField& f, const glm::dvec3& o, const Node& x) const {
+    const SurfacePoint c = surface_.evaluate(f.zone.centre.x, f.zone.centre.y);
+    const double longRadius =
+        std::max(f.zone.radii.x * glm::length(c.du), f.zone.radii.y * glm::length(c.dv));
+    const glm::dvec3 d = tangential(o - x.p, x.n);
+    const glm::dvec3 along = direction(tangential(surface_.evaluate(x.uv.x, x.uv.y).du, x.n));
+    const glm::dvec3 alongPart = glm::dot(d, along) * along;
+    const double across = std::abs(x.uv.y - f.zone.centre.y) / f.zone.radii.y;
+    const double taper = smoothstep(0.0, kSlitTaper, across);
+    return (alongPart + taper * (d - alongPart)) / longRadius;
   }
 
   ActionInfluence::Jaw jaw(const ForceField& f) const {
