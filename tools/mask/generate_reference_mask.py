@@ -324,7 +324,11 @@ ACTIONS = [
 MIDLINE_ACTIONS = [
     ("procerus", "procerus", "AU4", "linear", (0, -10), (0, 15), (0, 14), (9, 9), 0.3, 160.0,
      0.0),
-    ("mentalis", "mentalis", "AU17", "linear", (0, -74), (0, -97), (0, -92), (18, 12), 0.3,
+    # Mentalis: parallel fibres pulling the chin's skin straight up, the pull growing from the
+    # mouth line to the chin boss, so the lower lip rises with the chin (AU17) and the
+    # mentolabial groove between them is not compressed alone. As a linear muscle toward one
+    # point just below the lip, the skin converged on the groove and folded it.
+    ("mentalis", "mentalis", "AU17", "sheet", (0, -66), (0, -97), (0, -86), (18, 18), 0.4,
      220.0, 0.0),
     ("orbicularis_oris_pucker", "orbicularis_oris", "AU18", "pucker", (0, -66), (0, -66),
      (0, -66), (42, 18), 0.3, 260.0, 3.0),
@@ -332,7 +336,10 @@ MIDLINE_ACTIONS = [
      (0, -66), (42, 17), 0.3, 260.0, 0.0),
     # The jaw turns about the axis through both temporomandibular joints; its zone is the band
     # below the mouth line (radii: lateral extent, half-height of the band across the lips).
-    ("jaw_open", "masseter", "AU26", "jaw", (112, -28), (-112, -28), (0, -66), (140, 5), 0.0,
+    # The band runs from the upper lip (-60, not moved) to below the mentolabial groove (-84,
+    # moved with the bone), so that the closed lips and the chin share the stretch; a band of
+    # +-5 mm at the mouth line stretched a few rows of the lips and folded the groove below.
+    ("jaw_open", "masseter", "AU26", "jaw", (112, -28), (-112, -28), (0, -72), (140, 12), 0.0,
      20.0, 16.0),
     ("jaw_clench", "masseter", "AU31", "pressure", (96, -70), (96, -70), (96, -70), (16, 20),
      0.3, 500.0, 0.0),
