@@ -1,6 +1,7 @@
 // Skin quality: under the expression presets the sprung skin must stretch, compress and fold
 // smoothly, never turn triangles over (a triangle folded onto its neighbour reads as a black
-// crack in a render, and no wrinkle bulge can sit on it). Measured on the default face.
+// crack in a render, and no wrinkle bulge can sit on it). Measured on the default face, under
+// the presets and under every action alone.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -68,6 +69,66 @@ TEST(SkinQuality, TheBroadSmileFoldsOnlyAlongTheNasolabialLine) {
   }
   EXPECT_EQ(elsewhere, 0u);
   EXPECT_LT(turned.size(), rest.triangles.size() / 500);  // under 0.2 % of the skin
+}
+
+// Each action alone, settled at `amplitude`: the triangles it turns over. Only the subject's
+// left and the midline actions: a right action is the mirror image of the left one on the
+// symmetric default face (sim_face_rig_test checks it to 0.02 mm).
+struct ActionFolds {
+  std::string id;
+  std::vector<size_t> turned;
+};
+
+std::vector<ActionFolds> singleActionFolds(double amplitude) {
+  FaceRig& rig = defaultRig();
+  const size_t n = rig.muscles().actionCount();
+  SettleOptions quick;  // rest within 0.2 mm/s, as sim_face_rig_test settles
+  quick.speedTolerance = 0.2;
+  quick.frameTime = 1.0f / 30.0f;
+  std::vector<ActionFolds> out;
+  for (size_t a = 0; a < n; ++a) {
+    const std::string& id = rig.muscles().action(a).id;
+    if (id.size() > 2 && id.substr(id.size() - 2) == "_r") continue;
+    std::vector<double> amps(n, 0.0);
+    amps[a] = amplitude;
+    rig.resetToRest();
+    EXPECT_TRUE(rig.setAmplitudes(amps).ok());
+    EXPECT_TRUE(rig.settle(quick).converged) << id;
+    out.push_back({id, turnedOver(rig.restMesh().mesh, rig.positions())});
+  }
+  return out;
+}
+
+TEST(SkinQuality, EverySingleActionAtFullAmplitudeTurnsNoTriangleOver) {
+  const std::vector<ActionFolds> folds = singleActionFolds(1.0);
+  EXPECT_EQ(folds.size(), 17u);  // 11 left actions and 6 midline ones
+  for (const ActionFolds& f : folds) EXPECT_EQ(f.turned.size(), 0u) << f.id;
+}
+
+TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
+  // Amplitude 2 is twice the full contraction, past what a face does: a muscle may then bunch
+  // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
+  // own blurred field) and over under 0.1 % of the skin (the worst, zygomatic major, folds 32
+  // of 46,508 triangles at the mouth corner). jaw_open is the known exception (docs/muscles.md):
+  // 32 degrees of jaw on a mask with no mouth opening fold the skin under the chin (300
+  // triangles); it is held under 1 % here so that it cannot get worse unnoticed.
+  const TriMesh& rest = defaultRig().restMesh().mesh;
+  const MuscleRig& muscles = defaultRig().muscles();
+  for (const ActionFolds& f : singleActionFolds(2.0)) {
+    if (f.id == "jaw_open") {
+      EXPECT_LT(f.turned.size(), rest.triangles.size() / 100) << f.id;
+      continue;
+    }
+    EXPECT_LT(f.turned.size(), rest.triangles.size() / 1000) << f.id;
+    const ActionInfluence& inf = muscles.influence(*muscles.find(f.id));
+    std::vector<bool> reached(rest.vertexCount(), false);
+    for (uint32_t v : inf.vertices) reached[v] = true;
+    for (size_t t : f.turned) {
+      const auto& tri = rest.triangles[t];
+      EXPECT_TRUE(reached[tri[0]] || reached[tri[1]] || reached[tri[2]])
+          << f.id << " folds triangle " << t << " outside its field";
+    }
+  }
 }
 
 }  // namespace
