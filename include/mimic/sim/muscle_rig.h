@@ -18,8 +18,11 @@
 // strength, O/I the origin/insertion on the surface):
 //   linear     F = s w max(0, cos(P-O, I-O)) T(O-P)/|T(O-P)|        vector muscle (Waters)
 //   sheet      F = s w t T(O-I)/|T(O-I)|, t = clamp((P-O).(I-O)/|I-O|^2, 0, 1)   parallel fibres
-//   sphincter  F = s w rho T(O-P)/|T(O-P)|                          ring contraction
-//   pucker     F = s w (rho T(O-P)/|T(O-P)| + param n)             ring + protrusion
+//   sphincter  F = s w C,  C = (d_u + tau d_v) / R,  d = T(O-P)     ring around a closed slit
+//              (d_u along the slit, d_v across it, tau 0 at the slit and 1 from 0.35 of the
+//              short radius, R the zone's long radius in mm)
+//   pucker     F = s w (C + param max(0, n.n_c) n)                  ring + protrusion (n_c the
+//              normal at the ring's centre)
 //   jaw        F = s w_band (R(axis, amp*param deg)(P-Q) + Q - P)   rotation about the TMJ axis
 //   lid        F = -s w g(v) t_v                                    lids close over the eye
 //   line       F = s w min(1, dist/2mm) T(L(P)-P)/|T(L(P)-P)|      contraction toward a line
