@@ -11,10 +11,13 @@
 #include <cmath>
 #include <filesystem>
 
+#include "mimic/hid/device_manager.h"
 #include "mimic/hid/mapping.h"
+#include "mimic/hid/recording.h"
 #include "mimic/mask/mask_io.h"
 #include "mimic/viewer/viewer_host.h"
 #include "mimic/viewer/viewer_script.h"
+#include "scripted_hid_backend.h"
 #include "viewer_test_support.h"
 
 namespace mimic {
@@ -223,6 +226,65 @@ TEST_F(ViewerDevicesTest, ADeviceThatGoesAwayIsAMessageNotACrash) {
   // The viewer goes on.
   run("virtual knob 1 2");
   EXPECT_NEAR(amplitude("zygomatic_major_l"), 0.04, 1e-12);
+}
+
+TEST_F(ViewerDevicesTest, ThePanelsControlsComeFromTheDeviceManager) {
+  reset();
+  // A Shuttle behind a scripted kernel (no sysfs node: a second descriptor read there fails).
+  auto backend = std::make_shared<hid::testing::ScriptedBackend>();
+  Expected<hid::HidRecording> rec =
+      hid::loadHidRecording(MIMIC_TEST_DATA_DIR "/hid/shuttlexpress.hid");
+  ASSERT_TRUE(rec.ok());
+  hid::DeviceInfo info;
+  info.path = "/dev/hidraw41";
+  info.identity.vendor = 0x0b33;
+  info.identity.product = 0x0020;
+  info.product = "ShuttleXpress";
+  backend->plug(info, rec->descriptor);
+  ViewerDeviceOptions o;
+  o.liveDevices = true;
+  o.hidBackend = backend;
+  o.profileFolders = {std::filesystem::path(MIMIC_SOURCE_DIR) / "data/devices"};
+  o.userFolder = tempDir() / "user";
+  o.keymapFile = tempDir() / "no-keymap.json";
+  Expected<std::unique_ptr<ViewerDevices>> made = ViewerDevices::create(o);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  ViewerDevices& devices = **made;
+  Viewer& viewer = host_->viewer();
+  devices.update(viewer, 1 / 60.0);
+  const std::string key = hid::deviceKey(info.identity, info.path);
+  ASSERT_TRUE(devices.input().attached(key)) << viewer.status();
+  ASSERT_TRUE(devices.manager());
+  const hid::ReportDescriptor* desc = devices.manager()->descriptorFor(key);
+  ASSERT_TRUE(desc);
+  EXPECT_EQ(backend->node(info.path).descriptorReads, 1) << "read once, by the manager";
+  // The panel's rows are the controls of the manager's parsed descriptor.
+  const hid::ControlDecoder decoder = hid::ControlDecoder::create(*desc, 0x0b33, 0x0020);
+  std::vector<std::string> expected, shown;
+  for (const hid::Control& c : decoder.controls()) expected.push_back(c.name);
+  for (const hid::LiveDeviceView& d : devices.input().devices())
+    if (d.key == key) {
+      EXPECT_EQ(d.profile, "Contour ShuttleXpress");
+      for (const hid::LiveControlView& c : d.controls) shown.push_back(c.name);
+    }
+  EXPECT_EQ(shown, expected);
+  EXPECT_NE(std::find(shown.begin(), shown.end(), "Dial"), shown.end());
+  // The jog, through the manager's I/O thread, moves the brows bank's sliders.
+  backend->send(info.path, {0, 10, 0, 0, 0});
+  ASSERT_TRUE(backend->waitIdle(info.path));
+  devices.update(viewer, 1 / 60.0);
+  backend->send(info.path, {0, 13, 0, 0, 0});
+  ASSERT_TRUE(backend->waitIdle(info.path));
+  devices.update(viewer, 1 / 60.0);
+  EXPECT_NEAR(amplitude("frontalis_inner_l"), 0.02 * std::pow(3.0, 1.5), 1e-12);
+  // Unplugged: detached, said on the status line, the viewer goes on.
+  backend->unplug(info.path);
+  ASSERT_TRUE(backend->waitFor(
+      info.path, [](const hid::testing::ScriptedBackend::Node& n) { return n.failedReads; }));
+  devices.update(viewer, 1 / 60.0);
+  EXPECT_FALSE(devices.input().attached(key));
+  EXPECT_NE(viewer.status().find("removed /dev/hidraw41"), std::string::npos) << viewer.status();
+  reset();
 }
 
 }  // namespace

@@ -115,11 +115,17 @@ Status LiveInput::attach(const std::string& key, const std::string& name,
                          const Profile* fallback) {
   Expected<ReportDescriptor> desc = parseReportDescriptor(descriptor);
   if (!desc) return Error{name + ": report descriptor: " + desc.error().message};
+  return attach(key, name, std::move(*desc), identity, fallback);
+}
+
+Status LiveInput::attach(const std::string& key, const std::string& name,
+                         ReportDescriptor descriptor, const DeviceIdentity& identity,
+                         const Profile* fallback) {
   auto d = std::make_unique<Device>();
   d->key = key;
   d->name = name;
   d->identity = identity;
-  d->descriptor = std::move(*desc);
+  d->descriptor = std::move(descriptor);
   const Profile* p = profiles_.bestFor(identity);
   if (!p) p = fallback;
   Status result;

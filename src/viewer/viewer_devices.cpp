@@ -83,6 +83,7 @@ Expected<std::unique_ptr<ViewerDevices>> ViewerDevices::create(const ViewerDevic
   if (options.liveDevices) {
     hid::DeviceManager::Options mo;
     mo.profileFolders = lo.profileFolders;
+    mo.backend = options.hidBackend;
     Expected<std::unique_ptr<hid::DeviceManager>> m = hid::DeviceManager::create(mo);
     if (m) {
       d->manager_ = std::make_unique<Manager>();
@@ -90,6 +91,10 @@ Expected<std::unique_ptr<ViewerDevices>> ViewerDevices::create(const ViewerDevic
     }
   }
   return d;
+}
+
+const hid::DeviceManager* ViewerDevices::manager() const {
+  return manager_ ? manager_->manager.get() : nullptr;
 }
 
 void ViewerDevices::pollManager(Viewer& viewer, double elapsed) {
@@ -103,10 +108,11 @@ void ViewerDevices::pollManager(Viewer& viewer, double elapsed) {
     const std::string key = hid::deviceKey(info.identity, info.path);
     present.push_back(key);
     if (input_.attached(key)) continue;
-    Expected<std::vector<uint8_t>> bytes = hid::readReportDescriptor(info.path);
-    Status st = bytes ? input_.attach(key, info.product.empty() ? info.path : info.product, *bytes,
-                                      info.identity)
-                      : Status(bytes.error());
+    // The manager has read and parsed the descriptor already; the panel shows its controls.
+    const hid::ReportDescriptor* desc = m.descriptorFor(key);
+    if (!desc) continue;
+    Status st =
+        input_.attach(key, info.product.empty() ? info.path : info.product, *desc, info.identity);
     if (!st) viewer.setStatus(st.error().message, true);
     if (input_.attached(key)) managed_.push_back(key);
   }

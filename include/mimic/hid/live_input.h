@@ -121,6 +121,9 @@ class LiveInput {
   Status attach(const std::string& key, const std::string& name,
                 std::span<const uint8_t> descriptor, const DeviceIdentity& identity,
                 const Profile* fallback = nullptr);
+  // The same with a descriptor parsed already (the DeviceManager's), so it is not read again.
+  Status attach(const std::string& key, const std::string& name, ReportDescriptor descriptor,
+                const DeviceIdentity& identity, const Profile* fallback = nullptr);
   void detach(const std::string& key);
   bool attached(const std::string& key) const;
   std::vector<std::string> keys() const;

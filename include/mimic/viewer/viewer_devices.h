@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "mimic/hid/hid_backend.h"
 #include "mimic/hid/keymap.h"
 #include "mimic/hid/live_input.h"
 #include "mimic/hid/recording.h"
@@ -36,6 +37,9 @@
 namespace mimic {
 
 class Viewer;
+namespace hid {
+class DeviceManager;
+}
 
 struct ViewerDeviceOptions {
   bool liveDevices = false;  // open hidraw devices (DeviceManager); scripts and tests do not
@@ -43,6 +47,9 @@ struct ViewerDeviceOptions {
   std::vector<std::filesystem::path> profileFolders;
   std::optional<std::filesystem::path> userFolder;  // learn mode's; default userProfileFolder()
   std::optional<std::filesystem::path> keymapFile;  // default userKeymapPath()
+  // With liveDevices: the DeviceManager's OS calls (hid_backend.h); null: hidapi's. Tests
+  // give a scripted one.
+  std::shared_ptr<hid::HidBackend> hidBackend;
 };
 
 class ViewerDevices {
@@ -74,6 +81,8 @@ class ViewerDevices {
   bool recording() const { return input_.recording(); }
 
   hid::LiveInput& input() { return input_; }
+  // The live devices' manager; null without liveDevices (or when hidapi could not start).
+  const hid::DeviceManager* manager() const;
   hid::VirtualDialBox& dialBox() { return box_; }
   const hid::Keymap& keymap() const { return keymap_; }
   bool showDevices = false, showDialBox = false;
