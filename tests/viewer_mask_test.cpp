@@ -103,6 +103,102 @@ TEST(MaskPicking, DragInTheViewPlaneFollowsTheCursorAndKeepsDepth) {
   EXPECT_EQ(dragInViewPlane(cam, w, h, start, from, from), start);
 }
 
+// A UV sphere of radius r about the origin with radial vertex normals (the exact sphere's).
+TriMesh uvSphere(float r, int slices, int stacks) {
+  TriMesh m;
+  for (int s = 0; s <= stacks; ++s)
+    for (int k = 0; k < slices; ++k) {
+      const double th = M_PI * s / stacks, ph = 2.0 * M_PI * k / slices;
+      const glm::vec3 n(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph));
+      m.positions.push_back(r * n);
+      m.normals.push_back(n);
+    }
+  auto at = [&](int s, int k) { return uint32_t(s * slices + (k % slices)); };
+  for (int s = 0; s < stacks; ++s)
+    for (int k = 0; k < slices; ++k) {
+      // Outward (counter-clockwise seen from outside).
+      if (s > 0) m.triangles.push_back({at(s, k), at(s, k + 1), at(s + 1, k)});
+      if (s + 1 < stacks) m.triangles.push_back({at(s, k + 1), at(s + 1, k + 1), at(s + 1, k)});
+    }
+  return m;
+}
+
+TEST(MaskSurfaceDrag, APointGlidesOverTheSurfaceKeepingItsOffset) {
+  constexpr int kSlices = 64, kStacks = 32;
+  const TriMesh sphere = uvSphere(50.0f, kSlices, kStacks);
+  Expected<TriangleBvh> bvh = TriangleBvh::build(sphere);
+  ASSERT_TRUE(bvh.ok()) << bvh.error().message;
+  const Camera cam = frontCamera();
+  const int w = 640, h = 480;
+  // A vertex facing the camera, lifted 2 mm along its normal: on a convex mesh the vertex is
+  // its closest point, so the offset is exactly 2 (to float rounding).
+  const uint32_t v = uint32_t((kStacks / 2 - 3) * kSlices + kSlices / 4 + 2);
+  ASSERT_GT(sphere.normals[v].z, 0.8f);
+  const glm::dvec3 start = glm::dvec3(sphere.positions[v]) + 2.0 * glm::dvec3(sphere.normals[v]);
+  const double offset = surfaceOffset(sphere, *bvh, start);
+  EXPECT_NEAR(offset, 2.0, 1e-5);
+  EXPECT_LT(surfaceOffset(sphere, *bvh,
+                          glm::dvec3(sphere.positions[v]) - 2.0 * glm::dvec3(sphere.normals[v])),
+            -1.9)
+      << "inside is negative";
+  const glm::vec2 from = glm::vec2(*projectToPixel(cam, w, h, glm::vec3(start)));
+  // Across the face of the sphere, toward its rim: the point must curve back with the surface.
+  for (const glm::vec2 d : {glm::vec2(60.0f, -25.0f), glm::vec2(-50.0f, 30.0f),
+                            glm::vec2(0.0f, 75.0f), glm::vec2(0.0f, 0.0f)}) {
+    const SurfaceDrag drag =
+        dragOverSurface(cam, w, h, sphere, *bvh, start, offset, from, from + d);
+    ASSERT_TRUE(drag.onSurface) << d.x << " " << d.y;
+    EXPECT_LT(bvh->closestPoint(drag.surfacePoint).distance, 1e-9) << "the hit is on the mesh";
+    const glm::vec3 under = *projectToPixel(cam, w, h, glm::vec3(drag.surfacePoint));
+    EXPECT_NEAR(under.x, from.x + d.x, 0.01);
+    EXPECT_NEAR(under.y, from.y + d.y, 0.01);
+    // Off the surface by the offset along the interpolated normal: the distance to the facets
+    // falls short of it by at most offset * (1 - cos a), a the largest angle between the
+    // normals of one triangle's corners (2 pi / 64 here), 0.005 mm.
+    const double tolerance = offset * (1.0 - std::cos(2.0 * M_PI / kSlices)) + 1e-6;
+    EXPECT_NEAR(bvh->closestPoint(drag.position).distance, offset, tolerance);
+    EXPECT_NEAR(glm::length(drag.position - drag.surfacePoint), offset, 1e-9);
+    EXPECT_NEAR(surfaceOffset(sphere, *bvh, drag.position), offset, tolerance);
+  }
+  // Dragged toward the rim, the point leaves the view plane: it follows the sphere back.
+  const SurfaceDrag rim =
+      dragOverSurface(cam, w, h, sphere, *bvh, start, offset, from, from + glm::vec2(0, 75));
+  EXPECT_LT(rim.position.z, start.z - 2.0) << "a view-plane drag keeps z";
+}
+
+TEST(MaskSurfaceDrag, PastTheSilhouetteItFallsBackToTheViewPlane) {
+  const TriMesh sphere = uvSphere(50.0f, 32, 16);
+  Expected<TriangleBvh> bvh = TriangleBvh::build(sphere);
+  ASSERT_TRUE(bvh.ok());
+  const Camera cam = frontCamera();
+  const int w = 640, h = 480;
+  const glm::dvec3 start(0.0, 0.0, 50.0);
+  const glm::vec2 from = glm::vec2(*projectToPixel(cam, w, h, glm::vec3(start)));
+  const glm::vec2 to(20.0f, 30.0f);  // the corner of the view: empty space
+  const SurfaceDrag drag = dragOverSurface(cam, w, h, sphere, *bvh, start, 0.0, from, to);
+  EXPECT_FALSE(drag.onSurface);
+  EXPECT_EQ(drag.position, dragInViewPlane(cam, w, h, start, from, to));
+  const glm::vec3 landed = *projectToPixel(cam, w, h, glm::vec3(drag.position));
+  EXPECT_NEAR(landed.x, to.x, 0.02);
+  EXPECT_NEAR(landed.y, to.y, 0.02);
+}
+
+TEST(MaskSurfaceDrag, WithoutVertexNormalsTheFaceNormalIsUsed) {
+  TriMesh sphere = uvSphere(50.0f, 32, 16);
+  sphere.normals.clear();
+  for (uint32_t t = 0; t < sphere.triangles.size(); t += 37) {
+    const auto [a, b, c] = sphere.triangles[t];
+    const glm::dvec3 centre = (glm::dvec3(sphere.positions[a]) + glm::dvec3(sphere.positions[b]) +
+                               glm::dvec3(sphere.positions[c])) /
+                              3.0;
+    const glm::dvec3 n = surfaceNormalAt(sphere, t, glm::dvec3(1.0 / 3.0));
+    EXPECT_NEAR(glm::length(n), 1.0, 1e-12);
+    EXPECT_NEAR(glm::dot(n, glm::dvec3(sphere.positions[b]) - glm::dvec3(sphere.positions[a])), 0.0,
+                1e-9);
+    EXPECT_GT(glm::dot(n, glm::normalize(centre)), 0.95) << "outward, triangle " << t;
+  }
+}
+
 TEST(MaskRegion, AWrinklesHandlesCoverItsRunAndLine) {
   const WrinkleMask& mask = referenceMask();
   const int f = wrinkleIndex(mask, "forehead_1");
@@ -545,6 +641,55 @@ TEST_F(MaskEditorViewer, DraggingAControlPointMovesTheMaskAndTheFace) {
   for (size_t v = 0; v < before.size(); ++v)
     back = std::max(back, double(glm::length(viewer().displayedMesh().positions[v] - before[v])));
   EXPECT_LT(back, 1e-4);
+  ASSERT_TRUE(run("mask-edit off").ok);
+}
+
+TEST_F(MaskEditorViewer, ADragSlidesAControlPointOverTheFace) {
+  ASSERT_TRUE(run("overlay timings off\nsettle\nframes 1").ok);
+  Expected<MaskMesh> rest = tessellateMask(referenceMask());
+  ASSERT_TRUE(rest.ok());
+  Expected<TriangleBvh> face = TriangleBvh::build(rest->mesh);
+  ASSERT_TRUE(face.ok());
+  // On the forehead, dragged a long way up toward the hairline, where the head curves back.
+  const int i = 22, j = 30;
+  const glm::dvec3 start = referenceMask().grid.at(i, j);
+  // The Cardinal surface interpolates its inner control points and the tessellation samples
+  // every knot, so the point is a vertex of the face: off it by float rounding only.
+  const double before = face->closestPoint(start).distance;
+  EXPECT_LT(before, 1e-4);
+  const glm::vec2 from = windowPixel(glm::vec3(start));
+  const glm::vec2 to = from + glm::vec2(6.0f, -40.0f);
+  ASSERT_TRUE(run("mask-edit on\nselect-point " + std::to_string(i) + " " + std::to_string(j) +
+                  "\ndrag " + at(from) + " " + at(to) + "\nframes 1")
+                  .ok);
+  const glm::dvec3 moved = viewer().document().mask().grid.at(i, j);
+  // On the face it was dragged over (the rest face before the edit), within the float
+  // rounding of its vertices (1e-5 mm at 100 mm) on top of the starting offset.
+  EXPECT_NEAR(face->closestPoint(moved).distance, before, 1e-3);
+  EXPECT_GT(moved.y - start.y, 10.0);
+  EXPECT_LT(moved.z - start.z, -2.0) << "it followed the forehead back, out of the view plane";
+  const glm::vec2 landed = windowPixel(glm::vec3(moved));
+  EXPECT_NEAR(landed.x, to.x, 0.5);
+  EXPECT_NEAR(landed.y, to.y, 0.5);
+  // The rebuilt face passes through the moved point again (it interpolates it).
+  Expected<MaskMesh> edited = tessellateMask(viewer().document().mask());
+  ASSERT_TRUE(edited.ok());
+  Expected<TriangleBvh> editedFace = TriangleBvh::build(edited->mesh);
+  ASSERT_TRUE(editedFace.ok());
+  EXPECT_LT(editedFace->closestPoint(moved).distance, 1e-3);
+  // Past the silhouette (the viewport's corner) the point stays under the cursor, in the view
+  // plane.
+  const ViewerLayout& l = viewer().layout();
+  const glm::vec2 off(float(l.viewportX) + 8.0f, float(l.viewportY) + 8.0f);
+  ASSERT_TRUE(run("drag-point " + std::to_string(i) + " " + std::to_string(j) + " " + at(off)).ok);
+  const glm::dvec3 outside = viewer().document().mask().grid.at(i, j);
+  const glm::vec2 outsidePixel = windowPixel(glm::vec3(outside));
+  EXPECT_NEAR(outsidePixel.x, off.x, 0.5);
+  EXPECT_NEAR(outsidePixel.y, off.y, 0.5);
+  EXPECT_GT(editedFace->closestPoint(outside).distance, 5.0) << "off the face, in the air";
+  // Undo restores the mask bit for bit.
+  ASSERT_TRUE(run("undo\nundo\nframes 1").ok);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
   ASSERT_TRUE(run("mask-edit off").ok);
 }
 

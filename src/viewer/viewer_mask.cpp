@@ -8,6 +8,8 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include "mimic/viewer/transfer_session.h"
+
 namespace mimic {
 
 namespace {
@@ -96,6 +98,53 @@ glm::dvec3 dragInViewPlane(const Camera& camera, int width, int height, const gl
   const double dxNdc = 2.0 * double(toPixel.x - fromPixel.x) / double(width);
   const double dyNdc = -2.0 * double(toPixel.y - fromPixel.y) / double(height);
   return start + depth * tanHalf * (aspect * dxNdc * right + dyNdc * up);
+}
+
+glm::dvec3 surfaceNormalAt(const TriMesh& mesh, uint32_t triangle, const glm::dvec3& weights) {
+  const auto [a, b, c] = mesh.triangles[triangle];
+  if (mesh.normals.size() == mesh.positions.size()) {
+    const glm::dvec3 n = weights.x * glm::dvec3(mesh.normals[a]) +
+                         weights.y * glm::dvec3(mesh.normals[b]) +
+                         weights.z * glm::dvec3(mesh.normals[c]);
+    if (glm::length(n) > 1e-12) return glm::normalize(n);
+  }
+  const glm::dvec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
+  const glm::dvec3 n = glm::cross(pb - pa, pc - pa);
+  return glm::length(n) > 0.0 ? glm::normalize(n) : glm::dvec3(0.0, 0.0, 1.0);
+}
+
+double surfaceOffset(const TriMesh& mesh, const TriangleBvh& bvh, const glm::dvec3& p) {
+  const SurfacePointQuery q = bvh.closestPoint(p);
+  const auto [ia, ib, ic] = mesh.triangles[q.triangle];
+  const glm::dvec3 a(mesh.positions[ia]), b(mesh.positions[ib]), c(mesh.positions[ic]);
+  // Barycentric weights of the closest point (Ericson 3.4), for the interpolated normal.
+  const glm::dvec3 v0 = b - a, v1 = c - a, v2 = q.point - a;
+  const double d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
+  const double d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
+  const double den = d00 * d11 - d01 * d01;
+  glm::dvec3 w(1.0 / 3.0);
+  if (den > 0.0) {
+    w.y = (d11 * d20 - d01 * d21) / den;
+    w.z = (d00 * d21 - d01 * d20) / den;
+    w.x = 1.0 - w.y - w.z;
+  }
+  const glm::dvec3 n = surfaceNormalAt(mesh, q.triangle, w);
+  return glm::dot(p - q.point, n) < 0.0 ? -q.distance : q.distance;
+}
+
+SurfaceDrag dragOverSurface(const Camera& camera, int width, int height, const TriMesh& mesh,
+                            const TriangleBvh& bvh, const glm::dvec3& start, double offset,
+                            glm::vec2 fromPixel, glm::vec2 toPixel) {
+  SurfaceDrag drag;
+  const std::optional<RayHit> hit = pickSurface(bvh, camera, width, height, glm::dvec2(toPixel));
+  if (!hit) {
+    drag.position = dragInViewPlane(camera, width, height, start, fromPixel, toPixel);
+    return drag;
+  }
+  drag.onSurface = true;
+  drag.surfacePoint = hit->point;
+  drag.position = hit->point + offset * surfaceNormalAt(mesh, hit->triangle, hit->barycentric);
+  return drag;
 }
 
 std::vector<ControlHandle> controlRegionOfWrinkle(const WrinkleMask& mask, int wrinkle) {

@@ -28,6 +28,17 @@ const char* axisName(IsoAxis a) {
   return a == IsoAxis::U ? "u" : "v";
 }
 
+// The rest face's BVH, rebuilt once per rig (mask revision): what control points slide over.
+const TriangleBvh* restSurface(MaskEditorState& me, const MaskMesh& rest) {
+  if (me.surfaceRevision != me.builtMaskRevision || !me.surface) {
+    me.surfaceRevision = me.builtMaskRevision;
+    Expected<TriangleBvh> bvh = TriangleBvh::build(rest.mesh);
+    me.surface.reset();
+    if (bvh) me.surface = std::move(*bvh);
+  }
+  return me.surface ? &*me.surface : nullptr;
+}
+
 }  // namespace
 
 void Viewer::setMaskEditing(bool on) {
@@ -75,9 +86,17 @@ Status Viewer::dragControlPointTo(int i, int j, float x, float y) {
     return Error{"control point (" + std::to_string(i) + ", " + std::to_string(j) +
                  ") is not in view"};
   const glm::vec2 to(x - float(layout_.viewportX), y - float(layout_.viewportY));
-  return moveControlPoint(i, j,
-                          dragInViewPlane(cam, layout_.viewportWidth, layout_.viewportHeight, start,
-                                          glm::vec2(*from), to));
+  const TriangleBvh* surface = restSurface(maskEditor_, rig_->restMesh());
+  if (!surface)
+    return moveControlPoint(i, j,
+                            dragInViewPlane(cam, layout_.viewportWidth, layout_.viewportHeight,
+                                            start, glm::vec2(*from), to));
+  const TriMesh& rest = rig_->restMesh().mesh;
+  return moveControlPoint(
+      i, j,
+      dragOverSurface(cam, layout_.viewportWidth, layout_.viewportHeight, rest, *surface, start,
+                      surfaceOffset(rest, *surface, start), glm::vec2(*from), to)
+          .position);
 }
 
 std::vector<ControlHandle> Viewer::visibleHandles() const {
@@ -123,8 +142,19 @@ bool Viewer::handleMaskDrag(bool pressInside) {
   const glm::vec2 mouse(io.MousePos.x, io.MousePos.y);
   if (me.dragging) {
     if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-      me.dragPosition = dragInViewPlane(viewportCamera(), layout_.viewportWidth,
-                                        layout_.viewportHeight, me.dragStart, me.dragPixel, mouse);
+      const glm::vec2 origin(float(layout_.viewportX), float(layout_.viewportY));
+      const Camera cam = viewportCamera();
+      const TriangleBvh* surface = restSurface(me, rig_->restMesh());
+      // A press that has not moved edits nothing (the surface under the handle is float).
+      me.dragPosition =
+          mouse == me.dragPixel ? me.dragStart
+          : surface
+              ? dragOverSurface(cam, layout_.viewportWidth, layout_.viewportHeight,
+                                rig_->restMesh().mesh, *surface, me.dragStart, me.dragOffset,
+                                me.dragPixel - me.dragGrab - origin, mouse - me.dragGrab - origin)
+                    .position
+              : dragInViewPlane(cam, layout_.viewportWidth, layout_.viewportHeight, me.dragStart,
+                                me.dragPixel, mouse);
       return true;
     }
     me.dragging = false;
@@ -141,6 +171,13 @@ bool Viewer::handleMaskDrag(bool pressInside) {
   me.dragging = true;
   me.dragStart = me.dragPosition = document_.mask().grid.at(pick.i, pick.j);
   me.dragPixel = mouse;
+  // The handle keeps its place relative to the cursor (a press within the pick radius).
+  const glm::vec2 origin(float(layout_.viewportX), float(layout_.viewportY));
+  const std::optional<glm::vec3> handle = projectToPixel(
+      viewportCamera(), layout_.viewportWidth, layout_.viewportHeight, glm::vec3(me.dragStart));
+  me.dragGrab = handle ? mouse - origin - glm::vec2(*handle) : glm::vec2(0.0f);
+  const TriangleBvh* surface = restSurface(me, rig_->restMesh());
+  me.dragOffset = surface ? surfaceOffset(rig_->restMesh().mesh, *surface, me.dragStart) : 0.0;
   return true;
 }
 

@@ -13,6 +13,20 @@
 // from one pixel to another, keeping its depth: the displacement lies in the plane through the
 // point parallel to the image plane.
 //
+// Dragging over the surface. A control point is dragged over the face the mask tessellates at
+// rest (MaskMesh::mesh): the control points live in rest space, the handles are drawn at them,
+// and the face a pose deforms is computed from them, so a rest-space point must be placed on
+// the rest-space surface (on a posed face the handles float where the rest face is). The
+// Cardinal surface interpolates its inner control points, so most sit on the face (offset 0),
+// but an edited or transferred mask (and the grid's border, which is not interpolated) may sit
+// off it: surfaceOffset() measures the signed distance along the surface normal when the drag
+// starts, and dragOverSurface() keeps it. dragOverSurface() casts the cursor's ray at the
+// surface (pickSurface, the transfer panel's picking); on a hit the point goes to
+// hit + offset * normal, the normal interpolated from the mesh's vertex normals (the face
+// normal where the mesh has none), so the point glides without jumps at triangle edges. Where
+// the ray misses (past the silhouette) it falls back to dragInViewPlane() from the drag's start,
+// so the point stays under the cursor and is never lost.
+//
 // Control region. The Cardinal surface over knot segment k of an axis depends on control
 // indices k .. k + 3, and knot k is control index k + 1; controlRegion() lists the handles
 // whose moves reshape a wrinkle (its run and the rows either side of its line), or the 5 x 5
@@ -35,7 +49,9 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "mimic/geometry/bvh.h"
 #include "mimic/geometry/cylinder_fit.h"
+#include "mimic/geometry/mesh.h"
 #include "mimic/mask/mask_tessellation.h"
 #include "mimic/mask/wrinkle_mask.h"
 #include "mimic/render/camera.h"
@@ -63,6 +79,26 @@ MaskPick pickMaskElement(const Camera& camera, int width, int height, glm::vec2 
 
 glm::dvec3 dragInViewPlane(const Camera& camera, int width, int height, const glm::dvec3& start,
                            glm::vec2 fromPixel, glm::vec2 toPixel);
+
+// The unit normal of `mesh` at barycentric `weights` of `triangle`: the vertex normals
+// interpolated when the mesh has them, else the triangle's own normal.
+glm::dvec3 surfaceNormalAt(const TriMesh& mesh, uint32_t triangle, const glm::dvec3& weights);
+
+// The signed distance of p from the surface (bvh built from mesh): positive on the side its
+// normals point to.
+double surfaceOffset(const TriMesh& mesh, const TriangleBvh& bvh, const glm::dvec3& p);
+
+struct SurfaceDrag {
+  glm::dvec3 position{0.0};      // where the dragged point goes
+  bool onSurface = false;        // the ray met the surface; false: the view-plane fallback
+  glm::dvec3 surfacePoint{0.0};  // the ray's hit (onSurface), under the cursor
+};
+
+// `start`: the point when the drag began at `fromPixel` (viewport pixels), `offset` its
+// surfaceOffset() then; the cursor is now at `toPixel`.
+SurfaceDrag dragOverSurface(const Camera& camera, int width, int height, const TriMesh& mesh,
+                            const TriangleBvh& bvh, const glm::dvec3& start, double offset,
+                            glm::vec2 fromPixel, glm::vec2 toPixel);
 
 // Handles of the region a wrinkle (index into mask.wrinkles) or a control point (i, j) shapes,
 // positions from the mask's grid. An out-of-range index gives an empty list.
@@ -119,7 +155,12 @@ struct MaskEditorState {
   int pointI = -1, pointJ = -1;  // the selected control point, -1: none
   bool dragging = false;
   glm::dvec3 dragStart{0.0}, dragPosition{0.0};
-  glm::vec2 dragPixel{0.0f};
+  glm::vec2 dragPixel{0.0f};  // window pixels
+  glm::vec2 dragGrab{0.0f};   // the press's pixel minus the handle's
+  double dragOffset = 0.0;    // the point's surfaceOffset() when the drag began
+  // The rest face's BVH for dragging over it, built on the first drag after a mask revision.
+  std::optional<TriangleBvh> surface;
+  uint64_t surfaceRevision = ~uint64_t(0);
   uint64_t builtMaskRevision = 0;  // the mask revision the rig was built from
   std::optional<CylinderFitSummary> cylinder;
   uint64_t cylinderRevision = ~uint64_t(0);
