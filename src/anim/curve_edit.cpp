@@ -186,32 +186,6 @@ Expected<KeySelection> pasteKeysInPlace(Curve& c, const CurveClipboard& clip, do
   return where;
 }
 
-Status CurveHistory::execute(std::unique_ptr<CurveCommand> command) {
-  if (Status st = command->apply(*curve_); !st) return st;
-  undo_.push_back(std::move(command));
-  redo_.clear();
-  return {};
-}
-
-bool CurveHistory::undo() {
-  if (undo_.empty()) return false;
-  undo_.back()->revert(*curve_);
-  redo_.push_back(std::move(undo_.back()));
-  undo_.pop_back();
-  return true;
-}
-
-bool CurveHistory::redo() {
-  if (redo_.empty()) return false;
-  // Re-applying a command that succeeded on this exact state succeeds again.
-  Status st = redo_.back()->apply(*curve_);
-  assert(st.ok());
-  (void)st;
-  undo_.push_back(std::move(redo_.back()));
-  redo_.pop_back();
-  return true;
-}
-
 std::unique_ptr<CurveCommand> insertKey(double time, double value, Interpolation ip,
                                         HandleType handles) {
   return command("Insert key",

@@ -247,32 +247,6 @@ Expected<int> insertKnotLineInPlace(WrinkleMask& mask, IsoAxis axis, double at) 
   return p + 1;
 }
 
-Status MaskHistory::execute(std::unique_ptr<MaskCommand> command) {
-  if (Status st = command->apply(*mask_); !st) return st;
-  undo_.push_back(std::move(command));
-  redo_.clear();
-  return {};
-}
-
-bool MaskHistory::undo() {
-  if (undo_.empty()) return false;
-  undo_.back()->revert(*mask_);
-  redo_.push_back(std::move(undo_.back()));
-  undo_.pop_back();
-  return true;
-}
-
-bool MaskHistory::redo() {
-  if (redo_.empty()) return false;
-  // Re-applying a command that succeeded on this exact state succeeds again.
-  Status st = redo_.back()->apply(*mask_);
-  assert(st.ok());
-  (void)st;
-  undo_.push_back(std::move(redo_.back()));
-  redo_.pop_back();
-  return true;
-}
-
 std::unique_ptr<MaskCommand> moveControlPoint(int i, int j, glm::dvec3 p) {
   return std::make_unique<MoveControlPoint>(i, j, p);
 }

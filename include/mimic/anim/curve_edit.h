@@ -2,11 +2,10 @@
 // Undoable edits of a Curve, the operations the timeline panel calls (insert, delete and move
 // keys, set handle types and positions, set interpolation and extrapolation, copy and paste).
 //
-// Each edit is a CurveCommand, as mask_edit.h's MaskCommand: apply() validates against the
-// current curve and either changes it completely or not at all (returning an Error), revert()
-// restores exactly, bit for bit, the curve before apply(). CurveHistory runs commands and keeps
-// the undo and redo stacks; a new command clears the redo stack. The history does not own the
-// curve: the caller keeps it alive at a fixed address.
+// Each edit is a CurveCommand and CurveHistory keeps the undo and redo stacks: the
+// EditCommand / EditHistory of util/edit_history.h, which the mask editor shares (apply()
+// changes the curve completely or not at all, revert() restores it bit for bit, a new command
+// clears the redo stack, the caller keeps the curve alive at a fixed address).
 //
 // Every edit leaves a valid curve (validateCurve) whose handles are recalculated
 // (recalculateHandles). Keys are addressed by index; a selection is a list of indices in any
@@ -25,17 +24,12 @@
 #include <vector>
 
 #include "mimic/anim/curve.h"
+#include "mimic/util/edit_history.h"
 #include "mimic/util/expected.h"
 
 namespace mimic {
 
-class CurveCommand {
- public:
-  virtual ~CurveCommand() = default;
-  virtual Status apply(Curve& curve) = 0;
-  virtual void revert(Curve& curve) = 0;
-  virtual std::string label() const = 0;
-};
+using CurveCommand = EditCommand<Curve>;
 
 using KeySelection = std::vector<size_t>;
 
@@ -60,24 +54,7 @@ std::unique_ptr<CurveCommand> setExtrapolation(Extrapolation mode);
 std::unique_ptr<CurveCommand> pasteKeys(CurveClipboard clipboard, double timeOffset,
                                         double valueOffset = 0.0);
 
-class CurveHistory {
- public:
-  explicit CurveHistory(Curve* curve) : curve_(curve) {}
-
-  // Applies the command; on error nothing changes and the command is dropped.
-  Status execute(std::unique_ptr<CurveCommand> command);
-  bool canUndo() const { return !undo_.empty(); }
-  bool canRedo() const { return !redo_.empty(); }
-  bool undo();
-  bool redo();
-  std::string undoLabel() const { return canUndo() ? undo_.back()->label() : ""; }
-  std::string redoLabel() const { return canRedo() ? redo_.back()->label() : ""; }
-
- private:
-  Curve* curve_;
-  std::vector<std::unique_ptr<CurveCommand>> undo_;
-  std::vector<std::unique_ptr<CurveCommand>> redo_;
-};
+using CurveHistory = EditHistory<Curve>;
 
 // The edits themselves, without undo; on error the curve is unchanged. They return where the
 // edited keys are afterwards, so that the panel can keep them selected.

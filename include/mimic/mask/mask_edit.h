@@ -1,10 +1,10 @@
 #pragma once
 // Undoable edits of a WrinkleMask, the operations the viewer's mask editor calls.
 //
-// Each edit is a MaskCommand: apply() validates against the current mask and either changes it
-// completely or not at all (returning an Error), revert() restores exactly the state before
-// apply(). MaskHistory runs commands and keeps the undo and redo stacks; a new command clears
-// the redo stack. The history does not own the mask: the caller keeps it alive.
+// Each edit is a MaskCommand and MaskHistory keeps the undo and redo stacks: the EditCommand /
+// EditHistory of util/edit_history.h, which the curve editor shares (apply() changes the mask
+// completely or not at all, revert() restores it exactly, a new command clears the redo stack,
+// the caller keeps the mask alive).
 //
 // Knot-line insertion ("the mask allows adding new wrinkles", paper section 3): a new row or
 // column of control points is inserted so that the new knot line lies on the old surface at
@@ -16,17 +16,12 @@
 #include <vector>
 
 #include "mimic/mask/wrinkle_mask.h"
+#include "mimic/util/edit_history.h"
 #include "mimic/util/expected.h"
 
 namespace mimic {
 
-class MaskCommand {
- public:
-  virtual ~MaskCommand() = default;
-  virtual Status apply(WrinkleMask& mask) = 0;
-  virtual void revert(WrinkleMask& mask) = 0;
-  virtual std::string label() const = 0;
-};
+using MaskCommand = EditCommand<WrinkleMask>;
 
 std::unique_ptr<MaskCommand> moveControlPoint(int i, int j, glm::dvec3 position);
 // Inserts a knot line of `axis` at global parameter `at` (strictly inside a patch).
@@ -37,24 +32,7 @@ std::unique_ptr<MaskCommand> deleteWrinkle(std::string id);
 std::unique_ptr<MaskCommand> setWrinkleEmphasis(std::string id, double emphasis);
 std::unique_ptr<MaskCommand> moveCharacteristicPoint(std::string id, glm::dvec2 uv);
 
-class MaskHistory {
- public:
-  explicit MaskHistory(WrinkleMask* mask) : mask_(mask) {}
-
-  // Applies the command; on error nothing changes and the command is dropped.
-  Status execute(std::unique_ptr<MaskCommand> command);
-  bool canUndo() const { return !undo_.empty(); }
-  bool canRedo() const { return !redo_.empty(); }
-  bool undo();
-  bool redo();
-  std::string undoLabel() const { return canUndo() ? undo_.back()->label() : ""; }
-  std::string redoLabel() const { return canRedo() ? redo_.back()->label() : ""; }
-
- private:
-  WrinkleMask* mask_;
-  std::vector<std::unique_ptr<MaskCommand>> undo_;
-  std::vector<std::unique_ptr<MaskCommand>> redo_;
-};
+using MaskHistory = EditHistory<WrinkleMask>;
 
 // The knot-line insertion itself, without undo: returns the index of the new knot line.
 Expected<int> insertKnotLineInPlace(WrinkleMask& mask, IsoAxis axis, double at);
