@@ -204,8 +204,7 @@ class SpringSolver::StepThreads {
     const uint64_t stride = uint64_t(w.vertices) + 1;
     const int T = threads();
     for (int t = 1 + k; t <= steps_; t += T) {
-      sweep::Cursor c;
-      c.cur = w.springs ? w.a[0] : 0;
+      sweep::Cursor c = sweep::Cursor::start(w);
       Slot& mine = slots_[size_t(k)];
       const Slot& previous = slots_[size_t((t - 2 + T) % T)];
       while (!c.finished()) {
@@ -393,8 +392,9 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   invMass_.resize(n);
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
   kernel_ = resolve(options_.kernel);
-  steps_ = builtKernel(kernel_).steps;
-  chunk_ = builtKernel(kernel_).chunk;
+  const sweep::Kernel built = builtKernel(kernel_);
+  steps_ = built.steps;
+  chunk_ = built.chunk;
   buildSweep();
   computeStableStep();
 }

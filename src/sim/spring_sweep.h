@@ -38,6 +38,12 @@ struct Cursor {
   uint32_t cur = 0;  // the smaller end whose springs `run` is summing
   float run[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   bool finished() const { return s == kFinished; }
+  // A step's cursor before its first chunk.
+  static Cursor start(const Sweep& w) {
+    Cursor c;
+    c.cur = w.springs ? w.a[0] : 0;
+    return c;
+  }
 };
 
 // Moves one step's cursor over its next chunk of springs and integrates the vertices that chunk

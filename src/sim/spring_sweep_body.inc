@@ -228,8 +228,7 @@ inline F4 overPositive(F4 value, F4 len) {
 // See StepsFunction.
 void sweepSteps(const Sweep& w, int steps) {
   Cursor c[kMaxFused];
-  const uint32_t first = w.springs ? w.a[0] : 0;
-  for (int t = 0; t < steps; ++t) c[t].cur = first;
+  for (int t = 0; t < steps; ++t) c[t] = Cursor::start(w);
   while (!c[steps - 1].finished()) {
     if (!c[0].finished()) sweepChunk(w, c[0]);
     for (int t = 1; t < steps; ++t) {
