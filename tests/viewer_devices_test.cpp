@@ -174,6 +174,55 @@ TEST_F(ViewerDevicesTest, LearnBindsTheMovedControlNotTheJitteringOne) {
   EXPECT_NE(s.message.find("unknown facial action 'nope'"), std::string::npos) << s.message;
 }
 
+// Learn mode as a mode (L): a click on a slider arms it without setting its value, the moved
+// control binds, and the mode stays on for the next slider until L again.
+TEST_F(ViewerDevicesTest, LearnModeClicksArmSlidersWithoutMovingThem) {
+  reset();
+  ViewerDevices& devices = host_->viewer().devices();
+  const std::string first = doc().mask().actions.front().id;
+  const std::string slider = "action:" + first;
+  // Outside learn mode a click in the middle of a slider sets it (to about half its range).
+  run("click-slider " + slider);
+  EXPECT_NEAR(amplitude(first), 0.5 * kMaxActionAmplitude, 0.1 * kMaxActionAmplitude);
+  reset();
+  ASSERT_EQ(amplitude(first), 0.0);
+  const double age = doc().pose().age;
+
+  run("press L");
+  EXPECT_TRUE(devices.learnMode());
+  run("click-slider " + slider);
+  ASSERT_TRUE(devices.input().learning());
+  EXPECT_EQ(*devices.input().learning(), slider);
+  EXPECT_EQ(amplitude(first), 0.0) << "learn mode's click must not move the slider";
+  EXPECT_FALSE(doc().canUndo());
+  run("virtual knob 4 2");  // two detents one way: an encoder
+  EXPECT_FALSE(devices.input().learning());
+  EXPECT_NE(host_->viewer().status().find("-> " + slider + " (as an encoder)"), std::string::npos)
+      << host_->viewer().status();
+  EXPECT_TRUE(devices.learnMode()) << "the mode stays on for the next slider";
+
+  run("click-slider age");
+  ASSERT_TRUE(devices.input().learning());
+  EXPECT_EQ(*devices.input().learning(), "age");
+  EXPECT_EQ(doc().pose().age, age);
+  run("press L");  // off, and the learn that waited is cancelled
+  EXPECT_FALSE(devices.learnMode());
+  EXPECT_FALSE(devices.input().learning());
+
+  // The knob learned in the mode drives the action; the age stayed unbound.
+  const double a0 = amplitude(first);
+  run("virtual knob 4 3");
+  EXPECT_GT(amplitude(first), a0);
+  EXPECT_EQ(doc().pose().age, age);
+
+  Expected<Script> bad = parseScript("click-slider emphasis:nope", "t.script");
+  ASSERT_TRUE(bad.ok());
+  const ScriptSummary s = runScript(*bad, *host_);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("click-slider: no slider 'emphasis:nope' on screen"), std::string::npos)
+      << s.message;
+}
+
 TEST_F(ViewerDevicesTest, ARecordedTakeWritesReducedKeysAndOneUndoRemovesIt) {
   reset();
   const Scene before = doc().scene();

@@ -82,8 +82,8 @@ std::string toString(const KeyChord& c) {
 }
 
 bool isKeymapCommand(const std::string& c) {
-  for (const char* k :
-       {"play_pause", "key_pose", "record", "next_bank", "previous_bank", "cancel_learn"})
+  for (const char* k : {"play_pause", "key_pose", "record", "next_bank", "previous_bank",
+                        "learn_mode", "cancel_learn"})
     if (c == k) return true;
   if (c.rfind("preset:", 0) == 0) return c.size() > 7;
   if (c.rfind("step:", 0) == 0) return isInteger(c.substr(5));
@@ -131,7 +131,8 @@ Status Keymap::overlay(const std::string& text, const std::string& sourceName) {
       } else if (!isKeymapCommand(command)) {
         r.fail(at, "'" + command +
                        "' is not a command (play_pause, key_pose, record, next_bank, "
-                       "previous_bank, bank:<n>, preset:<id>, step:<frames>, cancel_learn)");
+                       "previous_bank, bank:<n>, preset:<id>, step:<frames>, learn_mode, "
+                       "cancel_learn)");
       } else {
         next[*chord] = command;
       }

@@ -39,7 +39,8 @@ std::optional<uint32_t> readId(JsonReader& r, const Json& obj, const std::string
 }
 
 bool validCommand(const std::string& c) {
-  static const char* kPlain[] = {"play_pause", "key_pose", "record", "next_bank", "previous_bank"};
+  static const char* kPlain[] = {"play_pause", "key_pose",      "record",
+                                 "next_bank",  "previous_bank", "learn_mode"};
   for (const char* k : kPlain)
     if (c == k) return true;
   if (c.rfind("preset:", 0) == 0) return c.size() > 7;
@@ -74,7 +75,7 @@ Binding readBinding(JsonReader& r, const Json& b, const std::string& at) {
            "'" + out.target +
                "' is not a target (action:<id>, age, emphasis:<id>, playhead, command:<name> "
                "with play_pause, key_pose, record, preset:<id>, next_bank, previous_bank, "
-               "bank:<n>)");
+               "bank:<n>, learn_mode)");
   const std::string mode = r.string(b, at, "mode", "relative", false);
   if (mode == "relative")
     out.mode = BindingMode::Relative;

@@ -225,6 +225,8 @@ Status ViewerDevices::runCommand(Viewer& viewer, const std::string& command) {
   } else if (command == "next_bank" || command == "previous_bank" ||
              command.rfind("bank:", 0) == 0) {
     input_.switchBank(command);
+  } else if (command == "learn_mode") {
+    setLearnMode(viewer, !learnMode_);
   } else if (command == "cancel_learn") {
     if (input_.learning()) {
       input_.cancelLearn();
@@ -284,14 +286,53 @@ void ViewerDevices::handleKeys(Viewer& viewer) {
   }
 }
 
+void ViewerDevices::setLearnMode(Viewer& viewer, bool on) {
+  if (on == learnMode_) return;
+  learnMode_ = on;
+  if (!on && input_.learning()) input_.cancelLearn();
+  viewer.setStatus(
+      on ? "learn mode: click a slider, then move a control (L again: done)" : "learn mode off",
+      false);
+}
+
+std::optional<ViewerDevices::SliderRect> ViewerDevices::sliderRect(
+    const std::string& target) const {
+  const auto it = sliderRects_.find(target);
+  if (it == sliderRects_.end() || it->second.first != sliderFrame_) return std::nullopt;
+  return it->second.second;
+}
+
+void ViewerDevices::beforeSlider() {
+  // Disabled, so that learn mode's click arms the slider without setting its value.
+  sliderDisabled_ = learnMode_;
+  if (sliderDisabled_) ImGui::BeginDisabled();
+}
+
 void ViewerDevices::sliderHook(const std::string& target, double lo, double hi) {
-  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
-  const std::string id = "learn##" + target;
-  if (ImGui::BeginPopupContextItem(id.c_str())) {
-    if (ImGui::MenuItem("Learn control")) input_.beginLearn(target);
-    ImGui::EndPopup();
+  if (sliderDisabled_) {
+    ImGui::EndDisabled();
+    sliderDisabled_ = false;
   }
+  // The slider's frame: the item's rectangle less the label on its right (the item width is
+  // still the one the slider was drawn with).
+  const ImVec2 a = ImGui::GetItemRectMin(),
+               b(std::min(ImGui::GetItemRectMax().x, a.x + ImGui::CalcItemWidth()),
+                 ImGui::GetItemRectMax().y);
+  sliderFrame_ = ImGui::GetFrameCount();
+  sliderRects_[target] = {sliderFrame_, {{a.x, a.y}, {b.x, b.y}}};
   ImDrawList* draw = ImGui::GetWindowDrawList();
+  if (learnMode_) {
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
+      draw->AddRect(a, b, IM_COL32(255, 200, 40, 140), 0.0f, 0, 1.0f);
+      if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) input_.beginLearn(target);
+    }
+  } else {
+    const std::string id = "learn##" + target;
+    if (ImGui::BeginPopupContextItem(id.c_str())) {
+      if (ImGui::MenuItem("Learn control")) input_.beginLearn(target);
+      ImGui::EndPopup();
+    }
+  }
   if (input_.learning() && *input_.learning() == target)
     draw->AddRect(a, b, IM_COL32(255, 200, 40, 255), 0.0f, 0, 2.0f);
   // Soft takeover: where an absolute knob points while it waits to catch the value.
@@ -325,11 +366,16 @@ void ViewerDevices::drawDevicesPanel(Viewer& viewer) {
     ImGui::End();
     return;
   }
+  bool mode = learnMode_;
+  if (ImGui::Checkbox("Learn mode", &mode)) setLearnMode(viewer, mode);
+  ImGui::SameLine();
   if (input_.learning()) {
     ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.2f, 1.0f), "Learn %s: move a control (Esc cancels)",
                        input_.learning()->c_str());
+  } else if (learnMode_) {
+    ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.2f, 1.0f), "click a slider to learn");
   } else {
-    ImGui::TextDisabled("Right-click a slider: Learn control");
+    ImGui::TextDisabled("(or right-click a slider: Learn control)");
   }
   if (ImGui::Button(input_.recording() ? "Stop take" : "Record"))
     (void)runCommand(viewer, "record");

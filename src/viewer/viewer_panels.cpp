@@ -127,6 +127,7 @@ void Viewer::drawActionsPanel() {
       const std::string key = "action:" + a.id;
       const std::string label = shortLabel(a) + "##" + a.id;
       const double lo = 0.0, hi = kMaxActionAmplitude;
+      devices_->beforeSlider();
       const bool changed =
           ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &value, &lo, &hi, "%.2f");
       if (ImGui::IsItemActivated()) ui.sliderDrag.clear();
@@ -152,6 +153,7 @@ void Viewer::drawFacePanel() {
   double age = document_.pose().age;
   const double ageLo = 0.0, ageHi = 100.0;
   ImGui::PushItemWidth(-60.0f);
+  devices_->beforeSlider();
   const bool ageChanged =
       ImGui::SliderScalar("Age", ImGuiDataType_Double, &age, &ageLo, &ageHi, "%.0f years");
   if (ImGui::IsItemActivated()) ui.sliderDrag.clear();
@@ -198,6 +200,7 @@ void Viewer::drawFacePanel() {
       double e = document_.pose().emphasis[w];
       const double lo = 0.0, hi = 3.0;
       const std::string key = "emphasis:" + wr.id;
+      devices_->beforeSlider();
       const bool changed =
           ImGui::SliderScalar("##emphasis", ImGuiDataType_Double, &e, &lo, &hi, "emphasis %.2f");
       if (ImGui::IsItemActivated()) ui.sliderDrag.clear();

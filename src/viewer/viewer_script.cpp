@@ -149,6 +149,9 @@ const std::vector<ActionSpec>& actionSpecs() {
        {"knob|fader|button:w", "N:i", "[VALUE]:i"},
        "turn a virtual dial box knob by VALUE detents, move a fader to VALUE, click a button"},
       {"learn", {"TARGET|cancel:w"}, "learn mode for a slider (then move a control)"},
+      {"click-slider",
+       {"TARGET:w"},
+       "left click the middle of a slider (action:<id>, age, emphasis:<id>) as last drawn"},
       {"press", {"CHORD:w"}, "press a key chord of the keymap (Space, K, Shift+Left)"},
       {"record", {"start|stop:w"}, "start (and play) or stop a take from the devices"},
       {"panel", {"devices|dialbox:w", "on|off:b"}, "show the Devices or Virtual dial box panel"},
@@ -791,6 +794,15 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     if (auto e = failed(writeMesh(w[1], viewer_.displayedMesh(), o))) return e;
     log("wrote " + w[1]);
     return std::nullopt;
+  }
+  if (a == "click-slider") {
+    if (auto e = failed(drawFrame(0.0))) return e;  // lay the panels out first
+    const std::optional<ViewerDevices::SliderRect> r = viewer_.devices().sliderRect(w[1]);
+    if (!r)
+      return ActionError{"click-slider: no slider '" + w[1] +
+                         "' on screen (action:<id>, age, emphasis:<id> of the selected wrinkle)"};
+    const glm::vec2 c = 0.5f * (r->min + r->max);
+    return drag(c.x, c.y, c.x, c.y, 0);
   }
   if (a == "hid" || a == "virtual" || a == "learn" || a == "press" || a == "record" || a == "panel")
     return runDevices(w);

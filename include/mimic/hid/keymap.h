@@ -3,7 +3,7 @@
 // chords to the same commands a device button fires (mapping.h), so a key and a button go
 // through one command path in the viewer:
 //   play_pause, key_pose, record, next_bank, previous_bank, bank:<n>, preset:<id>,
-//   step:<frames> (the playhead, negative: back), cancel_learn.
+//   step:<frames> (the playhead, negative: back), learn_mode (toggles it), cancel_learn.
 //
 //   { "format": "mimic-keymap", "version": 1,
 //     "keys": { "Space": "play_pause", "Shift+Left": "step:-10", "K": "key_pose" } }

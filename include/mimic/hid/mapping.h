@@ -8,8 +8,8 @@
 //   "action:<id>", "age", "emphasis:<wrinkle id>"   a scene channel (scene.h ChannelTarget);
 //   "playhead"                                      the current frame;
 //   "command:<name>"  play_pause, key_pose, record, preset:<preset id>, next_bank,
-//                     previous_bank, bank:<n>: fired when a button goes down (or an encoder
-//                     moves, once per report).
+//                     previous_bank, bank:<n>, learn_mode: fired when a button goes down (or an
+//                     encoder moves, once per report).
 // with mode "relative" (value += gain * curve(detents); an absolute control in relative
 // mode is a rate: value += gain * deflection per second, for spring-return rings and
 // sticks) or "absolute" (value = range mapped from the control's travel), gain, an

@@ -21,10 +21,13 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <glm/vec2.hpp>
 
 #include "mimic/hid/keymap.h"
 #include "mimic/hid/live_input.h"
@@ -58,12 +61,29 @@ class ViewerDevices {
   // A key chord as the keymap binds it; false when it binds nothing.
   bool pressKey(Viewer& viewer, const hid::KeyChord& chord);
 
-  // ImGui (inside Viewer::frame): keys, the panels, and the hook after each slider (its
-  // right-click "Learn control" menu, the learn highlight, soft-takeover markers).
+  // ImGui (inside Viewer::frame): keys, the panels, and the hooks around each slider:
+  // beforeSlider() just before it, sliderHook() just after (its right-click "Learn control"
+  // menu, learn mode's clicks, the learn highlight, soft-takeover markers).
   void handleKeys(Viewer& viewer);
   void drawPanels(Viewer& viewer);
+  void beforeSlider();
   void sliderHook(const std::string& target, double lo, double hi);
   void drawMenuItems();
+
+  // Learn mode as a mode, as a DAW's MIDI learn: while it is on the sliders change no value;
+  // a left click on one arms learn for it (move a control and the binding is made), and the
+  // mode stays on for the next slider until it is switched off (the learn_mode command, key
+  // L by default; the Devices panel's checkbox). Switching it off cancels a learn that waits.
+  bool learnMode() const { return learnMode_; }
+  void setLearnMode(Viewer& viewer, bool on);
+
+  // A slider's rectangle in window pixels in the last frame that drew sliders (none for one
+  // that frame did not draw, such as a deselected wrinkle's emphasis); scripts click sliders
+  // through it.
+  struct SliderRect {
+    glm::vec2 min{0.0f}, max{0.0f};
+  };
+  std::optional<SliderRect> sliderRect(const std::string& target) const;
 
   // A hid-recorder file fed in real time through the live path (attached as its own device).
   Status replay(const hid::HidRecording& recording, const std::string& name);
@@ -103,6 +123,10 @@ class ViewerDevices {
   std::string lastTarget_;
   double sinceLastChange_ = 1e9;
   float knobDrag_[hid::kVirtualKnobs] = {};
+  bool learnMode_ = false;
+  bool sliderDisabled_ = false;  // beforeSlider() disabled the slider being drawn
+  std::map<std::string, std::pair<int, SliderRect>> sliderRects_;  // ImGui frame, rectangle
+  int sliderFrame_ = -1;                                           // the last one drawing
 };
 
 }  // namespace mimic
