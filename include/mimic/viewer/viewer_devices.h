@@ -21,11 +21,15 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
+
+#include "mimic/hid/hid_backend.h"
 #include "mimic/hid/keymap.h"
 #include "mimic/hid/live_input.h"
 #include "mimic/hid/recording.h"
@@ -36,6 +40,9 @@
 namespace mimic {
 
 class Viewer;
+namespace hid {
+class DeviceManager;
+}
 
 struct ViewerDeviceOptions {
   bool liveDevices = false;  // open hidraw devices (DeviceManager); scripts and tests do not
@@ -43,6 +50,9 @@ struct ViewerDeviceOptions {
   std::vector<std::filesystem::path> profileFolders;
   std::optional<std::filesystem::path> userFolder;  // learn mode's; default userProfileFolder()
   std::optional<std::filesystem::path> keymapFile;  // default userKeymapPath()
+  // With liveDevices: the DeviceManager's OS calls (hid_backend.h); null: hidapi's. Tests
+  // give a scripted one.
+  std::shared_ptr<hid::HidBackend> hidBackend;
 };
 
 class ViewerDevices {
@@ -58,12 +68,29 @@ class ViewerDevices {
   // A key chord as the keymap binds it; false when it binds nothing.
   bool pressKey(Viewer& viewer, const hid::KeyChord& chord);
 
-  // ImGui (inside Viewer::frame): keys, the panels, and the hook after each slider (its
-  // right-click "Learn control" menu, the learn highlight, soft-takeover markers).
+  // ImGui (inside Viewer::frame): keys, the panels, and the hooks around each slider:
+  // beforeSlider() just before it, sliderHook() just after (its right-click "Learn control"
+  // menu, learn mode's clicks, the learn highlight, soft-takeover markers).
   void handleKeys(Viewer& viewer);
   void drawPanels(Viewer& viewer);
+  void beforeSlider();
   void sliderHook(const std::string& target, double lo, double hi);
   void drawMenuItems();
+
+  // Learn mode as a mode, as a DAW's MIDI learn: while it is on the sliders change no value;
+  // a left click on one arms learn for it (move a control and the binding is made), and the
+  // mode stays on for the next slider until it is switched off (the learn_mode command, key
+  // L by default; the Devices panel's checkbox). Switching it off cancels a learn that waits.
+  bool learnMode() const { return learnMode_; }
+  void setLearnMode(Viewer& viewer, bool on);
+
+  // A slider's rectangle in window pixels in the last frame that drew sliders (none for one
+  // that frame did not draw, such as a deselected wrinkle's emphasis); scripts click sliders
+  // through it.
+  struct SliderRect {
+    glm::vec2 min{0.0f}, max{0.0f};
+  };
+  std::optional<SliderRect> sliderRect(const std::string& target) const;
 
   // A hid-recorder file fed in real time through the live path (attached as its own device).
   Status replay(const hid::HidRecording& recording, const std::string& name);
@@ -74,6 +101,8 @@ class ViewerDevices {
   bool recording() const { return input_.recording(); }
 
   hid::LiveInput& input() { return input_; }
+  // The live devices' manager; null without liveDevices (or when hidapi could not start).
+  const hid::DeviceManager* manager() const;
   hid::VirtualDialBox& dialBox() { return box_; }
   const hid::Keymap& keymap() const { return keymap_; }
   bool showDevices = false, showDialBox = false;
@@ -103,6 +132,10 @@ class ViewerDevices {
   std::string lastTarget_;
   double sinceLastChange_ = 1e9;
   float knobDrag_[hid::kVirtualKnobs] = {};
+  bool learnMode_ = false;
+  bool sliderDisabled_ = false;  // beforeSlider() disabled the slider being drawn
+  std::map<std::string, std::pair<int, SliderRect>> sliderRects_;  // ImGui frame, rectangle
+  int sliderFrame_ = -1;                                           // the last one drawing
 };
 
 }  // namespace mimic
