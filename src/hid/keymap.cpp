@@ -19,21 +19,36 @@ bool isInteger(const std::string& s) {
   return start < s.size() && std::all_of(s.begin() + ptrdiff_t(start), s.end(), ::isdigit);
 }
 
-// The chords the viewer handles itself, with what they do.
+// What a chord does in the viewer, nullptr when the viewer leaves it to the keymap.
 const char* reservedFor(const KeyChord& c) {
-  if (!c.shift && !c.ctrl && !c.alt && c.key == "F") return "frame all";
-  if (c.ctrl && !c.alt && c.key == "Z") return c.shift ? "redo" : "undo";
-  if (c.ctrl && !c.shift && !c.alt && c.key == "S") return "save";
-  if (c.ctrl && !c.shift && !c.alt && c.key == "O") return "open";
-  if (c.ctrl && !c.shift && !c.alt && c.key == "Q") return "quit";
-  // The curve editor's, while the mouse is over it.
-  if (c.ctrl && !c.shift && !c.alt && (c.key == "C" || c.key == "V")) return "copy/paste keys";
-  if (!c.ctrl && !c.shift && (c.key == "A" || c.key == "X" || c.key == "Delete" || c.key == "Home"))
-    return "the curve editor's";
+  for (const ViewerShortcut& s : viewerShortcuts())
+    if (s.chord == c)
+      return s.scope == ShortcutScope::CurveEditor ? "the curve editor's" : s.command.c_str();
   return nullptr;
 }
 
 }  // namespace
+
+const std::vector<ViewerShortcut>& viewerShortcuts() {
+  using S = ShortcutScope;
+  static const std::vector<ViewerShortcut> table = [] {
+    const std::pair<const char*, const char*> global[] = {
+        {"Ctrl+Z", "undo"}, {"Ctrl+Shift+Z", "redo"}, {"Ctrl+Y", "redo"},
+        {"Ctrl+S", "save"}, {"Ctrl+O", "open"},       {"Ctrl+Q", "quit"}};
+    const std::pair<const char*, const char*> curve[] = {
+        {"A", "select_all"},     {"Alt+A", "select_none"}, {"Home", "frame_all"},
+        {"F", "frame_selected"}, {"Delete", "delete"},     {"X", "delete"},
+        {"Ctrl+C", "copy"},      {"Ctrl+V", "paste"}};
+    std::vector<ViewerShortcut> t;
+    for (const auto& [chord, command] : global)
+      t.push_back({*parseKeyChord(chord), command, S::Global});
+    t.push_back({*parseKeyChord("F"), "frame_all", S::Viewport});
+    for (const auto& [chord, command] : curve)
+      t.push_back({*parseKeyChord(chord), command, S::CurveEditor});
+    return t;
+  }();
+  return table;
+}
 
 const std::vector<std::string>& keyNames() {
   static const std::vector<std::string> names = [] {

@@ -6,6 +6,7 @@
 #include <imgui.h>
 
 #include "mimic/viewer/viewer_host.h"
+#include "mimic/viewer/viewer_keys.h"
 
 namespace mimic {
 
@@ -39,6 +40,7 @@ Expected<std::unique_ptr<OffscreenViewer>> OffscreenViewer::create(ViewerDocumen
   v->viewer_ = std::move(*viewer);
   ImGuiIO& io = ImGui::GetIO();
   io.BackendPlatformName = "mimic_offscreen";
+  mapKeysLikeGlfwBackend(io);
   return v;
 }
 
@@ -52,6 +54,11 @@ OffscreenViewer::~OffscreenViewer() {
 }
 
 Status OffscreenViewer::frame(double elapsed, const OffscreenMouse& mouse) {
+  return frame(elapsed, mouse, OffscreenKeyboard{});
+}
+
+Status OffscreenViewer::frame(double elapsed, const OffscreenMouse& mouse,
+                              const OffscreenKeyboard& keys) {
   if (Status st = context_->makeCurrent(); !st) return st;
   ImGuiIO& io = ImGui::GetIO();
   io.DisplaySize = ImVec2(float(width_), float(height_));
@@ -61,7 +68,11 @@ Status OffscreenViewer::frame(double elapsed, const OffscreenMouse& mouse) {
   io.MousePos = mouse.x < 0.0f ? ImVec2(-FLT_MAX, -FLT_MAX) : ImVec2(mouse.x, mouse.y);
   for (int b = 0; b < 3; ++b) io.MouseDown[b] = mouse.down[b];
   io.MouseWheel = mouse.wheel;
-  io.KeyShift = mouse.shift;
+  // A shift-drag holds the left shift key.
+  std::vector<int> held = keys.held;
+  if (mouse.shift) held.push_back(glfwKeysOf(hid::KeyChord{.key = "", .shift = true}).front());
+  feedKeysLikeGlfwBackend(io, held);
+  if (!keys.text.empty()) io.AddInputCharactersUTF8(keys.text.c_str());
   FrameTarget target;
   target.framebuffer = framebuffer_;
   target.width = width_;

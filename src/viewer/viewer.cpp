@@ -13,6 +13,7 @@
 #include <imgui.h>
 #include <glm/geometric.hpp>
 
+#include "mimic/viewer/viewer_keys.h"
 #include "mimic/viewer/viewer_transfer.h"
 #include "viewer_files.h"
 #include "viewer_ui.h"
@@ -421,7 +422,8 @@ void Viewer::handleViewportInput() {
     }
   }
   // Over the curve editor, F frames its selected keys instead.
-  if (!io.WantCaptureKeyboard && !ui.curveEditorHovered && ImGui::IsKeyPressed('F', false))
+  if (!io.WantCaptureKeyboard && !ui.curveEditorHovered &&
+      pressedShortcut(hid::ShortcutScope::Viewport) == "frame_all")
     frameAll();
 }
 

@@ -1,5 +1,6 @@
 // The viewer's device glue: DeviceManager and virtual dial box -> LiveInput -> the document.
 #include "mimic/viewer/viewer_devices.h"
+#include "mimic/viewer/viewer_keys.h"
 
 #include <algorithm>
 #include <cmath>
@@ -31,30 +32,6 @@ bool looksLikeProblem(const std::string& m) {
   for (const char* w : {"denied", "udev", "could not", "cannot", "error", "ignored", "without"})
     if (m.find(w) != std::string::npos) return true;
   return false;
-}
-
-// ImGui 1.86 key indices: the GLFW backend maps printable keys to their ASCII codes.
-int imguiKey(const std::string& name) {
-  if (name.size() == 1) return name[0];
-  static const std::pair<const char*, ImGuiKey> named[] = {
-      {"Space", ImGuiKey_Space},
-      {"Left", ImGuiKey_LeftArrow},
-      {"Right", ImGuiKey_RightArrow},
-      {"Up", ImGuiKey_UpArrow},
-      {"Down", ImGuiKey_DownArrow},
-      {"Home", ImGuiKey_Home},
-      {"End", ImGuiKey_End},
-      {"PageUp", ImGuiKey_PageUp},
-      {"PageDown", ImGuiKey_PageDown},
-      {"Escape", ImGuiKey_Escape},
-      {"Enter", ImGuiKey_Enter},
-      {"Tab", ImGuiKey_Tab},
-      {"Backspace", ImGuiKey_Backspace},
-      {"Delete", ImGuiKey_Delete},
-  };
-  for (const auto& [n, k] : named)
-    if (name == n) return ImGui::GetKeyIndex(k);
-  return -1;
 }
 
 }  // namespace
@@ -277,9 +254,7 @@ void ViewerDevices::handleKeys(Viewer& viewer) {
   for (const auto& [chord, command] : keymap_.bindings()) {
     // Escape must reach learn mode even while a slider holds the keyboard.
     if (io.WantCaptureKeyboard && chord.key != "Escape") continue;
-    if (chord.shift != io.KeyShift || chord.ctrl != io.KeyCtrl || chord.alt != io.KeyAlt) continue;
-    const int k = imguiKey(chord.key);
-    if (k >= 0 && ImGui::IsKeyPressed(k, chord.key == "Left" || chord.key == "Right"))
+    if (chordPressed(chord, chord.key == "Left" || chord.key == "Right"))
       (void)runCommand(viewer, command);
   }
 }

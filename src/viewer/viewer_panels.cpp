@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "mimic/viewer/viewer.h"
+#include "mimic/viewer/viewer_keys.h"
 #include "mimic/viewer/viewer_transfer.h"
 #include "viewer_ui.h"
 
@@ -275,6 +276,8 @@ void Viewer::drawPopups() {
   if (ImGui::BeginPopupModal("Scene file", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted(ui.fileAction == Ui::FileAction::Open ? "Open scene" : "Save scene as");
     ImGui::SetNextItemWidth(420.0f);
+    // The path is what the dialog is for: it takes the keyboard when the dialog opens.
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
     const bool enter = ImGui::InputText("##path", ui.pathBuffer.data(), ui.pathBuffer.size(),
                                         ImGuiInputTextFlags_EnterReturnsTrue);
     if (ImGui::Button("OK") || enter) {
@@ -319,29 +322,27 @@ void Viewer::drawPopups() {
 }
 
 void Viewer::handleShortcuts() {
-  const ImGuiIO& io = ImGui::GetIO();
   // Space and the other plain keys are the keymap's (ViewerDevices::handleKeys).
-  if (io.WantTextInput || !io.KeyCtrl) return;
-  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false)) {
-    if (io.KeyShift)
-      redo();
-    else
-      undo();
-  }
-  if (ImGui::IsKeyPressed('Y', false)) redo();
-  if (ImGui::IsKeyPressed('S', false)) {
+  if (ImGui::GetIO().WantTextInput) return;
+  const std::optional<std::string> command = pressedShortcut(hid::ShortcutScope::Global);
+  if (!command) return;
+  if (*command == "undo") {
+    undo();
+  } else if (*command == "redo") {
+    redo();
+  } else if (*command == "save") {
     if (document_.path().empty()) {
       ui_->fileAction = Ui::FileAction::SaveAs;
       ui_->openFileDialog = true;
     } else {
       (void)saveScene();
     }
-  }
-  if (ImGui::IsKeyPressed('O', false)) {
+  } else if (*command == "open") {
     ui_->fileAction = Ui::FileAction::Open;
     ui_->openFileDialog = true;
+  } else if (*command == "quit") {
+    requestQuit();
   }
-  if (ImGui::IsKeyPressed('Q', false)) requestQuit();
 }
 
 }  // namespace mimic

@@ -13,6 +13,7 @@
 #include "mimic/util/atomic_file.h"
 #include "mimic/viewer/curve_editor.h"
 #include "mimic/viewer/recent_files.h"
+#include "mimic/viewer/viewer_keys.h"
 #include "mimic/viewer/viewer_transfer.h"
 
 namespace mimic {
@@ -150,6 +151,11 @@ const std::vector<ActionSpec>& actionSpecs() {
        "turn a virtual dial box knob by VALUE detents, move a fader to VALUE, click a button"},
       {"learn", {"TARGET|cancel:w"}, "learn mode for a slider (then move a control)"},
       {"press", {"CHORD:w"}, "press a key chord of the keymap (Space, K, Shift+Left)"},
+      {"keyboard",
+       {"CHORD:w", "[X]:n", "[Y]:n"},
+       "type a key chord (Ctrl+Z, Space, Alt+A) through ImGui's keyboard as a window's keys "
+       "arrive, the mouse over window pixel (X, Y)"},
+      {"type", {"TEXT:w"}, "type characters into the text field that has the keyboard"},
       {"record", {"start|stop:w"}, "start (and play) or stop a take from the devices"},
       {"panel", {"devices|dialbox:w", "on|off:b"}, "show the Devices or Virtual dial box panel"},
   };
@@ -299,9 +305,11 @@ Status checkLine(const std::vector<std::string>& words) {
     return Error{"record: '" + words[1] + "' must be start or stop"};
   if (words[0] == "panel" && words[1] != "devices" && words[1] != "dialbox")
     return Error{"panel: '" + words[1] + "' must be devices or dialbox"};
-  if (words[0] == "press")
+  if (words[0] == "press" || words[0] == "keyboard")
     if (Expected<hid::KeyChord> c = hid::parseKeyChord(words[1]); !c)
-      return Error{"press: " + c.error().message};
+      return Error{words[0] + ": " + c.error().message};
+  if (words[0] == "keyboard" && given == 2)
+    return Error{"keyboard: give both X and Y (or neither)"};
   if (words[0] == "recover" && words[1] != "yes" && words[1] != "no")
     return Error{"recover: '" + words[1] + "' must be yes or no"};
   if (words[0] == "landmarks" && words[1] != "load" && words[1] != "save")
@@ -375,6 +383,9 @@ class Runner {
   std::optional<ActionError> drag(float x0, float y0, float x1, float y1, int button,
                                   bool hold = false);
   std::optional<ActionError> release();
+  // Types `chord` (held for one frame, then released), the mouse at `mouse` if given.
+  std::optional<ActionError> typeChord(const hid::KeyChord& chord,
+                                       std::optional<glm::vec2> mouse = std::nullopt);
   // The mask editor's actions; nullopt when `w` is not one of them.
   std::optional<std::optional<ActionError>> runMaskAction(const std::vector<std::string>& w);
   std::optional<ActionError> runDevices(const std::vector<std::string>& w);
@@ -394,6 +405,22 @@ std::optional<ActionError> Runner::release() {
   for (bool& b : m.down) b = false;
   if (auto e = failed(drawFrame(0.0, m))) return e;
   return failed(drawFrame(0.0, OffscreenMouse{}));
+}
+
+std::optional<ActionError> Runner::typeChord(const hid::KeyChord& chord,
+                                             std::optional<glm::vec2> mouse) {
+  OffscreenMouse m = held_ ? *held_ : OffscreenMouse{};
+  if (mouse) {
+    m.x = mouse->x;
+    m.y = mouse->y;
+    // Hover first, so the panel under the cursor knows it before the key arrives.
+    if (auto e = failed(drawFrame(0.0, m))) return e;
+  }
+  OffscreenKeyboard keys;
+  keys.held = glfwKeysOf(chord);
+  ++summary_.framesDrawn;
+  if (auto e = failed(host_.frame(0.0, m, keys))) return e;
+  return failed(drawFrame(0.0, m));
 }
 
 std::optional<ActionError> Runner::drag(float x0, float y0, float x1, float y1, int button,
@@ -757,6 +784,20 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
     return drag(float(num(1)), float(num(2)), float(num(3)), float(num(4)), button, w.size() == 7);
   }
   if (a == "release") return release();
+  if (a == "keyboard") {
+    std::optional<glm::vec2> at;
+    if (w.size() == 4) at = glm::vec2(float(num(2)), float(num(3)));
+    if (auto e = typeChord(*hid::parseKeyChord(w[1]), at)) return e;
+    if (!viewer_.status().empty()) log("status: " + viewer_.status());
+    return std::nullopt;
+  }
+  if (a == "type") {
+    OffscreenKeyboard keys;
+    keys.text = w[1];
+    ++summary_.framesDrawn;
+    if (auto e = failed(host_.frame(0.0, held_ ? *held_ : OffscreenMouse{}, keys))) return e;
+    return failed(drawFrame(0.0));
+  }
   if (a == "open") {
     if (!viewer_.openScene(w[1])) log("status: " + viewer_.status());
     return std::nullopt;
@@ -861,9 +902,11 @@ std::optional<ActionError> Runner::runDevices(const std::vector<std::string>& w)
     return std::nullopt;
   }
   if (a == "press") {
-    if (!devices.pressKey(viewer_, *hid::parseKeyChord(w[1])))
+    // Typed through ImGui's keyboard, so the keymap's own key handling runs.
+    const hid::KeyChord chord = *hid::parseKeyChord(w[1]);
+    if (!devices.keymap().command(chord))
       return ActionError{"press: " + w[1] + " is not in the keymap"};
-    return statusAfter(failed(drawFrame(0.0)));
+    return statusAfter(typeChord(chord));
   }
   if (a == "record") {
     if ((w[1] == "start") == devices.recording())

@@ -13,6 +13,7 @@
 
 #include "mimic/render/render_scene.h"
 #include "mimic/viewer/viewer.h"
+#include "mimic/viewer/viewer_keys.h"
 #include "viewer_ui.h"
 
 namespace mimic {
@@ -49,21 +50,18 @@ ImU32 curveColour(size_t index, size_t count) {
   return IM_COL32(int(255 * c.x), int(255 * c.y), int(255 * c.z), 255);
 }
 
-// The shortcut pressed this frame, if any (the mouse over the editor, no text field active).
-std::optional<CurveShortcut> pressedShortcut(const ImGuiIO& io) {
-  const auto pressed = [](int key) { return key >= 0 && ImGui::IsKeyPressed(key, false); };
-  if (io.KeyCtrl) {
-    if (pressed(ImGui::GetKeyIndex(ImGuiKey_C))) return CurveShortcut::Copy;
-    if (pressed(ImGui::GetKeyIndex(ImGuiKey_V))) return CurveShortcut::PasteAtPlayhead;
-    return std::nullopt;
-  }
-  if (pressed(ImGui::GetKeyIndex(ImGuiKey_A)) || pressed('A'))
-    return io.KeyAlt ? CurveShortcut::SelectNone : CurveShortcut::SelectAll;
-  if (pressed(ImGui::GetKeyIndex(ImGuiKey_Home))) return CurveShortcut::FrameAll;
-  if (pressed('F')) return CurveShortcut::FrameSelected;
-  if (pressed(ImGui::GetKeyIndex(ImGuiKey_Delete)) || pressed(ImGui::GetKeyIndex(ImGuiKey_X)) ||
-      pressed('X'))
-    return CurveShortcut::Delete;
+// The curve editor's shortcut pressed this frame, if any (hid::viewerShortcuts()' table).
+std::optional<CurveShortcut> curveShortcutPressed() {
+  static const std::pair<const char*, CurveShortcut> kCommands[] = {
+      {"select_all", CurveShortcut::SelectAll},  {"select_none", CurveShortcut::SelectNone},
+      {"frame_all", CurveShortcut::FrameAll},    {"frame_selected", CurveShortcut::FrameSelected},
+      {"delete", CurveShortcut::Delete},         {"copy", CurveShortcut::Copy},
+      {"paste", CurveShortcut::PasteAtPlayhead},
+  };
+  const std::optional<std::string> command = pressedShortcut(hid::ShortcutScope::CurveEditor);
+  if (command)
+    for (const auto& [name, shortcut] : kCommands)
+      if (*command == name) return shortcut;
   return std::nullopt;
 }
 
@@ -372,7 +370,7 @@ void Viewer::drawCurveEditor(float width, float height) {
   }
 
   if (hovered && !io.WantTextInput)
-    if (std::optional<CurveShortcut> s = pressedShortcut(io)) {
+    if (std::optional<CurveShortcut> s = curveShortcutPressed()) {
       if (*s == CurveShortcut::FrameAll || *s == CurveShortcut::FrameSelected)
         view = CurveView(plot, *s == CurveShortcut::FrameAll ? editor.framingAll(document_)
                                                              : editor.framingSelected(document_));

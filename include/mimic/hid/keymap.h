@@ -10,9 +10,9 @@
 //
 // Chords are modifiers (Shift+, Ctrl+, Alt+, in any order) and one key: A-Z, 0-9, Space,
 // Left, Right, Up, Down, Home, End, PageUp, PageDown, Escape, Enter, Tab, Backspace, Delete.
-// Chords the viewer binds itself (F frame all; Ctrl+Z, Ctrl+Shift+Z, Ctrl+S, Ctrl+O, Ctrl+Q;
-// the curve editor's A, Alt+A, X, Delete, Home, Ctrl+C, Ctrl+V) are refused, so a keymap
-// cannot take them away. data/keymap.json is the default (built
+// Chords the viewer binds itself (viewerShortcuts(): F frame all; Ctrl+Z, Ctrl+Shift+Z, Ctrl+Y,
+// Ctrl+S, Ctrl+O, Ctrl+Q; the curve editor's A, Alt+A, Home, F, Delete, X, Ctrl+C, Ctrl+V) are
+// refused, so a keymap cannot take them away. data/keymap.json is the default (built
 // in); the user's keymap ($XDG_CONFIG_HOME/mimic/keymap.json or ~/.config/mimic/keymap.json)
 // overrides it chord by chord, and an empty string unbinds a chord. Errors name the file and
 // the JSON pointer ("keymap.json: /keys/Ctrl+S: Ctrl+S is the viewer's own (save)").
@@ -39,6 +39,20 @@ std::string toString(const KeyChord& chord);
 // Every key name a chord may use, in a fixed order (for the hosts that poll keys).
 const std::vector<std::string>& keyNames();
 bool isKeymapCommand(const std::string& command);
+
+// The viewer's own shortcuts: the one table the viewer's key handling reads and the keymap
+// refuses. Scope: Global works wherever no text field holds the keyboard, Viewport when no
+// ImGui item holds it and the mouse is not over the curve editor, CurveEditor while the mouse
+// is over the curve editor.
+enum class ShortcutScope { Global, Viewport, CurveEditor };
+struct ViewerShortcut {
+  KeyChord chord;
+  // undo, redo, save, open, quit, frame_all; the curve editor's select_all, select_none,
+  // frame_all, frame_selected, delete, copy, paste.
+  std::string command;
+  ShortcutScope scope = ShortcutScope::Global;
+};
+const std::vector<ViewerShortcut>& viewerShortcuts();
 
 class Keymap {
  public:

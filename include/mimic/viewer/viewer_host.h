@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mimic/render/egl_context.h"
 #include "mimic/render/png_io.h"
@@ -37,6 +38,14 @@ struct OffscreenMouse {
   bool shift = false;
 };
 
+// Keyboard state for one offscreen frame, fed to ImGui as its GLFW backend feeds it
+// (viewer_keys.h): the GLFW key codes held down (every other key is up; a key goes down in the
+// first frame that lists it) and the characters typed (UTF-8).
+struct OffscreenKeyboard {
+  std::vector<int> held;
+  std::string text;
+};
+
 class OffscreenViewer {
  public:
   static Expected<std::unique_ptr<OffscreenViewer>> create(ViewerDocument document, int width,
@@ -48,6 +57,7 @@ class OffscreenViewer {
 
   // One viewer frame: `elapsed` seconds of real time pass (the skin's clock).
   Status frame(double elapsed, const OffscreenMouse& mouse = {});
+  Status frame(double elapsed, const OffscreenMouse& mouse, const OffscreenKeyboard& keys);
   // The last frame's pixels, top row first.
   Expected<RgbaImage> readPixels() const;
 
