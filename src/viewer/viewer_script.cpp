@@ -1,7 +1,9 @@
 #include "mimic/viewer/viewer_script.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <sstream>
@@ -132,6 +134,10 @@ const std::vector<ActionSpec>& actionSpecs() {
       {"undo", {}, "undo the last edit"},
       {"redo", {}, "redo"},
       {"frames", {"N:i"}, "draw N frames, each advancing the skin by the frame time"},
+      {"log-timings",
+       {"on|off:b"},
+       "log each drawn frame's overlay timings (ms): simulation, substeps, bulge, normals, "
+       "draw (llvmpipe or GPU time, one frame late), ui, and the whole frame's wall time"},
       {"settle", {}, "simulate the skin to rest under the current pose"},
       {"click", {"X:n", "Y:n"}, "left click at window pixel (X, Y)"},
       {"drag",
@@ -368,7 +374,22 @@ class Runner {
  private:
   Status drawFrame(double elapsed, const OffscreenMouse& mouse) {
     ++summary_.framesDrawn;
-    return host_.frame(elapsed, mouse);
+    const auto start = std::chrono::steady_clock::now();
+    Status st = host_.frame(elapsed, mouse);
+    const double wallMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (logTimings_ && st) logFrameTimings(wallMs);
+    return st;
+  }
+  // The overlay's numbers, and the host's whole frame as the wall clock saw it.
+  void logFrameTimings(double wallMs) {
+    const ViewerFrameStats& f = viewer_.stats();
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "timings: simulation %.3f substeps %d bulge %.3f normals %.3f draw %.3f ui %.3f "
+                  "frame %.3f",
+                  f.simulationMs, f.substeps, f.bulgeMs, f.normalsMs, f.drawMs, f.uiMs, wallMs);
+    log(line);
   }
   // A frame with the mouse where a held drag left it, else outside the window.
   Status drawFrame(double elapsed) { return drawFrame(elapsed, held_ ? *held_ : OffscreenMouse{}); }
@@ -399,6 +420,7 @@ class Runner {
   const ScriptOptions& options_;
   ScriptSummary& summary_;
   std::optional<OffscreenMouse> held_;  // a drag held down
+  bool logTimings_ = false;
 };
 
 std::optional<ActionError> Runner::release() {
@@ -768,6 +790,10 @@ std::optional<ActionError> Runner::run(const std::vector<std::string>& w) {
   }
   if (a == "redo") {
     if (transfer.placing() ? !transfer.redo() : !doc.redo()) return ActionError{"nothing to redo"};
+    return std::nullopt;
+  }
+  if (a == "log-timings") {
+    logTimings_ = w[1] == "on";
     return std::nullopt;
   }
   if (a == "frames") {
