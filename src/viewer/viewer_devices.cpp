@@ -222,13 +222,6 @@ Status ViewerDevices::runCommand(Viewer& viewer, const std::string& command) {
   return st;
 }
 
-bool ViewerDevices::pressKey(Viewer& viewer, const hid::KeyChord& chord) {
-  const std::optional<std::string> c = keymap_.command(chord);
-  if (!c) return false;
-  (void)runCommand(viewer, *c);
-  return true;
-}
-
 void ViewerDevices::startRecording(Viewer& viewer) {
   input_.startTake();
   poseBeforeTake_ = viewer.document().pose();

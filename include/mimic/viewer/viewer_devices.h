@@ -65,8 +65,6 @@ class ViewerDevices {
   // A command from a device, a key, a button or a script. An Error for an unknown command or
   // one the document refused (also shown on the status line).
   Status runCommand(Viewer& viewer, const std::string& command);
-  // A key chord as the keymap binds it; false when it binds nothing.
-  bool pressKey(Viewer& viewer, const hid::KeyChord& chord);
 
   // ImGui (inside Viewer::frame): keys, the panels, and the hooks around each slider:
   // beforeSlider() just before it, sliderHook() just after (its right-click "Learn control"
