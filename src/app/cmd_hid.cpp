@@ -9,11 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <csignal>
-#include <thread>
 #include "command.h"
 
 #include "mimic/hid/device_manager.h"
+#include "mimic/hid/device_record.h"
 #include "mimic/hid/mapping.h"
 #include "mimic/hid/recording.h"
 #include "mimic/hid/report_descriptor.h"
@@ -298,61 +299,21 @@ struct RecordArgs {
 
 int runRecord(const RecordArgs& a) {
   const char* cmd = "hid record";
-  unsigned vid = 0, pid = 0;
-  const bool byPath = a.device.rfind("/dev/", 0) == 0;
-  if (!byPath && std::sscanf(a.device.c_str(), "%x:%x", &vid, &pid) != 2)
-    return fail(cmd, "--device must be VID:PID in hex (0b33:0020) or a /dev/hidrawN path",
-                kExitUsage);
+  Expected<hid::DeviceSelector> device = hid::parseDeviceSelector(a.device);
+  if (!device) return fail(cmd, "--device " + device.error().message, kExitUsage);
   if (!(a.seconds >= 0.0)) return fail(cmd, "--seconds must be >= 0", kExitUsage);
-  std::vector<hid::DeviceInfo> all = hid::enumerateDevices(true);
-  const hid::DeviceInfo* info = nullptr;
-  for (const hid::DeviceInfo& d : all)
-    if (byPath ? d.path == a.device : (d.identity.vendor == vid && d.identity.product == pid)) {
-      info = &d;
-      break;
-    }
-  if (!info) return fail(cmd, "no HID device " + a.device + " (see mimic hid list)");
-  if (!info->canOpen) return fail(cmd, info->whyNot);
-  Expected<std::vector<uint8_t>> desc = hid::readReportDescriptor(info->path);
-  if (!desc) return fail(cmd, desc.error().message);
-  hid::HidRecording rec;
-  rec.name = info->manufacturer.empty() ? info->product : info->manufacturer + " " + info->product;
-  rec.bus = 3;
-  rec.vendor = info->identity.vendor;
-  rec.product = info->identity.product;
-  rec.descriptor = *desc;
-  hid::DeviceManager::Options options;
-  options.useHotplug = false;
-  const std::string path = info->path;
-  options.filter = [path](const hid::DeviceInfo& d) { return d.path == path; };
-  Expected<std::unique_ptr<hid::DeviceManager>> manager = hid::DeviceManager::create(options);
-  if (!manager) return fail(cmd, manager.error().message);
+  hid::RecordOptions options;
+  options.device = *device;
+  options.out = a.out;
+  options.seconds = a.seconds;
+  options.stop = [] { return gStopRecording.load(); };
+  options.report = [](const std::string& m) { std::cerr << m << "\n"; };
+  if (a.seconds == 0) std::cerr << "Ctrl-C stops\n";
   std::signal(SIGINT, onSigint);
-  std::cerr << "recording " << path << " (" << rec.name << ")"
-            << (a.seconds > 0 ? "" : "; Ctrl-C stops") << "\n";
-  const auto start = std::chrono::steady_clock::now();
-  std::optional<uint64_t> t0;
-  bool removed = false;
-  while (!gStopRecording && !removed) {
-    const hid::ManagerFrame frame = (*manager)->poll(1.0 / 60.0);
-    for (const std::string& m : frame.messages) {
-      std::cerr << m << "\n";
-      if (m.rfind("removed ", 0) == 0) removed = true;
-    }
-    for (const auto& r : (*manager)->lastRawReports()) {
-      if (!t0) t0 = r.microseconds;
-      rec.events.push_back({r.microseconds - *t0, r.bytes});
-    }
-    if (a.seconds > 0 &&
-        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.seconds))
-      break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(16));
-  }
+  Expected<hid::RecordSummary> r = hid::recordDevice(options);
   std::signal(SIGINT, SIG_DFL);
-  const std::string text =
-      hid::serializeHidRecording(rec, {"recorded by mimic hid record from " + path, rec.name});
-  if (Status s = writeFileAtomically(a.out, text); !s) return fail(cmd, s.error().message);
-  std::cerr << a.out << ": " << rec.events.size() << " events\n";
+  if (!r) return fail(cmd, r.error().message);
+  std::cerr << a.out << ": " << r->events << " events\n";
   return kExitOk;
 }
 
