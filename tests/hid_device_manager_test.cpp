@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "mimic/hid/device_manager.h"
 #include "mimic/hid/recording.h"
@@ -176,17 +177,23 @@ TEST(HidDeviceManager, ADeviceThatVanishesMidReadIsClosedAndComesBackWithItsBind
   rig.backend->send(a.path, jog(13));
   ASSERT_TRUE(rig.backend->waitIdle(a.path));
   rig.backend->unplug(a.path);
-  ASSERT_TRUE(
-      rig.backend->waitFor(a.path, [](const ScriptedBackend::Node& n) { return n.failedReads; }));
   rig.backend->send(b.path, jog(12));
   ASSERT_TRUE(rig.backend->waitIdle(b.path));
-  const ManagerFrame f = rig.poll();
-  const DeviceFrame* da = frameOf(f, keyA);
-  ASSERT_TRUE(da) << "the removed device's last frame is delivered";
-  EXPECT_DOUBLE_EQ(detents(*da), 3.0);
-  EXPECT_FALSE(da->controls);
-  ASSERT_TRUE(frameOf(f, keyB));
-  EXPECT_DOUBLE_EQ(detents(*frameOf(f, keyB)), 2.0);
+  // The I/O thread sees the failed read and stops on its own time: poll until it is said.
+  double movedA = 0.0, movedB = 0.0;
+  bool lastFrameOfA = false;
+  for (int i = 0; i < 500 && !rig.said("removed "); ++i) {
+    const ManagerFrame f = rig.poll();
+    if (const DeviceFrame* da = frameOf(f, keyA)) {
+      movedA += detents(*da);
+      lastFrameOfA = !da->controls;  // the removal frame has no controls
+    }
+    if (const DeviceFrame* db = frameOf(f, keyB)) movedB += detents(*db);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_TRUE(lastFrameOfA) << "the removed device's last frame is delivered";
+  EXPECT_DOUBLE_EQ(movedA, 3.0) << "the report queued before the failed read";
+  EXPECT_DOUBLE_EQ(movedB, 2.0);
   EXPECT_EQ(rig.backend->node(a.path).closes, 1);
   EXPECT_EQ(rig.said("removed /dev/hidraw1 (ShuttleXpress)"), 1u);
   ASSERT_EQ(rig.manager->openDevices().size(), 1u);

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <thread>
 
 #include "mimic/hid/device_manager.h"
 #include "mimic/hid/mapping.h"
@@ -328,9 +329,11 @@ TEST_F(ViewerDevicesTest, ThePanelsControlsComeFromTheDeviceManager) {
   EXPECT_NEAR(amplitude("frontalis_inner_l"), 0.02 * std::pow(3.0, 1.5), 1e-12);
   // Unplugged: detached, said on the status line, the viewer goes on.
   backend->unplug(info.path);
-  ASSERT_TRUE(backend->waitFor(
-      info.path, [](const hid::testing::ScriptedBackend::Node& n) { return n.failedReads; }));
-  devices.update(viewer, 1 / 60.0);
+  // The I/O thread stops on its own time after the failed read: update until it is gone.
+  for (int i = 0; i < 500 && devices.input().attached(key); ++i) {
+    devices.update(viewer, 1 / 60.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   EXPECT_FALSE(devices.input().attached(key));
   EXPECT_NE(viewer.status().find("removed /dev/hidraw41"), std::string::npos) << viewer.status();
   reset();
