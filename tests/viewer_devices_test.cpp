@@ -31,7 +31,7 @@ std::filesystem::path tempDir() {
   return dir;
 }
 
-class ViewerDevicesTest : public ::testing::Test {
+class ViewerDevicesTest : public SharedViewerSuite<ViewerDevicesTest> {
  protected:
   static void SetUpTestSuite() {
     std::filesystem::remove_all(tempDir());
@@ -44,22 +44,13 @@ class ViewerDevicesTest : public ::testing::Test {
                                       tempDir() / "user"};
     options.devices.userFolder = tempDir() / "user";
     options.devices.keymapFile = tempDir() / "no-keymap.json";
-    host_ = openSharedViewer(std::move(doc), 900, 600, options, tempDir(), &skipReason_);
-  }
-  static void TearDownTestSuite() {
-    delete host_;
-    host_ = nullptr;
-    std::filesystem::remove_all(tempDir());
-  }
-  void SetUp() override {
-    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+    open(std::move(doc), 900, 600, options, tempDir());
   }
   ScriptSummary run(const std::string& text) {
     ScriptSummary s = runScriptText(*host_, text);
     EXPECT_TRUE(s.ok) << s.message;
     return s;
   }
-  ViewerDocument& doc() { return host_->viewer().document(); }
   double amplitude(const std::string& id) { return doc().poseValue({ChannelKind::Action, id}); }
   void reset() {
     while (doc().undo()) {
@@ -67,12 +58,7 @@ class ViewerDevicesTest : public ::testing::Test {
     doc().setFrame(doc().scene().frameStart);
     host_->viewer().setPlaying(false);
   }
-
-  static OffscreenViewer* host_;
-  static std::string skipReason_;
 };
-OffscreenViewer* ViewerDevicesTest::host_ = nullptr;
-std::string ViewerDevicesTest::skipReason_;
 
 TEST_F(ViewerDevicesTest, AShuttleRecordingAndItsEventsMoveTheBoundSliders) {
   reset();

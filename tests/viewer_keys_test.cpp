@@ -79,7 +79,7 @@ TEST(ViewerKeyTable, KeyNamesMapToTheGlfwBackendsCodes) {
 
 // --- Through the offscreen viewer ---
 
-class ViewerKeys : public ::testing::Test {
+class ViewerKeys : public SharedViewerSuite<ViewerKeys> {
  protected:
   static void SetUpTestSuite() {
     std::filesystem::remove_all(tempDir());
@@ -91,15 +91,11 @@ class ViewerKeys : public ::testing::Test {
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
     options.devices.keymapFile = tempDir() / "no-keymap.json";  // the built-in keymap
-    host_ = openSharedViewer(std::move(doc), 1000, 700, options, tempDir(), &skipReason_);
-  }
-  static void TearDownTestSuite() {
-    delete host_;
-    host_ = nullptr;
-    std::filesystem::remove_all(tempDir());
+    open(std::move(doc), 1000, 700, options, tempDir());
   }
   void SetUp() override {
-    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+    SharedViewerSuite::SetUp();
+    if (IsSkipped()) return;
     while (doc().undo()) {
     }
     viewer().setPlaying(false);
@@ -109,19 +105,12 @@ class ViewerKeys : public ::testing::Test {
     const ScriptSummary s = runScriptText(*host_, text);
     ASSERT_TRUE(s.ok) << s.message;
   }
-  Viewer& viewer() { return host_->viewer(); }
-  ViewerDocument& doc() { return viewer().document(); }
   // The centre of the curve editor's plot, window pixels, as "X Y".
   std::string overCurveEditor() {
     const PixelRect& p = viewer().curveView().plot();
     return std::to_string(p.x + 0.5f * p.width) + " " + std::to_string(p.y + 0.5f * p.height);
   }
-
-  static OffscreenViewer* host_;
-  static std::string skipReason_;
 };
-OffscreenViewer* ViewerKeys::host_ = nullptr;
-std::string ViewerKeys::skipReason_;
 
 TEST_F(ViewerKeys, CtrlZUndoesAndCtrlShiftZAndCtrlYRedoBitForBit) {
   const Pose before = doc().pose();

@@ -547,26 +547,21 @@ TEST(MaskEditorAutosave, AnEditedMaskIsAutosavedRecoveredAndSavedBesideTheScene)
 
 constexpr int kWidth = 900, kHeight = 640;
 
-class MaskEditorViewer : public ::testing::Test {
+class MaskEditorViewer : public SharedViewerSuite<MaskEditorViewer> {
  protected:
   static void SetUpTestSuite() {
     Expected<ViewerDocument> doc =
         ViewerDocument::create(Scene{}, referenceMask(), tempDir() / "viewer.mimic");
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
-    host_ = openSharedViewer(std::move(doc), kWidth, kHeight, options, tempDir(), &skipReason_);
-  }
-  static void TearDownTestSuite() {
-    delete host_;
-    host_ = nullptr;
-    std::filesystem::remove_all(tempDir());
+    open(std::move(doc), kWidth, kHeight, options, tempDir());
   }
   void SetUp() override {
-    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+    SharedViewerSuite::SetUp();
+    if (IsSkipped()) return;
     original_ = serializeMask(referenceMask());
   }
   ScriptSummary run(const std::string& text) { return runScriptText(*host_, text); }
-  Viewer& viewer() { return host_->viewer(); }
   // Window pixel of a world point in the viewport.
   glm::vec2 windowPixel(const glm::vec3& world) {
     const ViewerLayout& l = viewer().layout();
@@ -577,12 +572,8 @@ class MaskEditorViewer : public ::testing::Test {
   }
   std::string at(glm::vec2 p) { return std::to_string(p.x) + " " + std::to_string(p.y); }
 
-  static OffscreenViewer* host_;
-  static std::string skipReason_;
   std::string original_;
 };
-OffscreenViewer* MaskEditorViewer::host_ = nullptr;
-std::string MaskEditorViewer::skipReason_;
 
 TEST_F(MaskEditorViewer, AClickSelectsTheWrinkleOrControlPointUnderIt) {
   ASSERT_TRUE(run("overlay timings off\nframes 1").ok);

@@ -35,33 +35,19 @@ std::filesystem::path tempDir() {
 }
 
 // One viewer for the whole file: building the rig and compiling shaders is the slow part.
-class ViewerScript : public ::testing::Test {
+class ViewerScript : public SharedViewerSuite<ViewerScript> {
  protected:
   static void SetUpTestSuite() {
     Expected<ViewerDocument> doc = ViewerDocument::create(Scene{}, referenceMask());
     ASSERT_TRUE(doc.ok());
     ViewerOptions options;
-    host_ = openSharedViewer(std::move(doc), kWidth, kHeight, options, tempDir(), &skipReason_);
-  }
-  static void TearDownTestSuite() {
-    delete host_;
-    host_ = nullptr;
-    std::filesystem::remove_all(tempDir());
-  }
-  void SetUp() override {
-    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+    open(std::move(doc), kWidth, kHeight, options, tempDir());
   }
 
   // Runs script text on the shared viewer; fails the test with the script's message.
   ScriptSummary run(const std::string& text) { return runScriptText(*host_, text); }
-  Viewer& viewer() { return host_->viewer(); }
   std::vector<glm::vec3> positions() { return viewer().displayedMesh().positions; }
-
-  static OffscreenViewer* host_;
-  static std::string skipReason_;
 };
-OffscreenViewer* ViewerScript::host_ = nullptr;
-std::string ViewerScript::skipReason_;
 
 double maxDistance(const std::vector<glm::vec3>& a, const std::vector<glm::vec3>& b) {
   double d = 0.0;

@@ -34,6 +34,34 @@ inline OffscreenViewer* openSharedViewer(Expected<ViewerDocument> doc, int width
   return std::move(*host).release();
 }
 
+// A test suite sharing one offscreen viewer (building the rig and compiling the shaders is the
+// slow part). The suite's SetUpTestSuite() makes it with open(); the viewer and the suite's
+// folder are removed after the last test, and every test skips where no viewer could be made
+// (no EGL). A suite that overrides SetUp() calls this one first and returns if IsSkipped().
+template <class Suite>
+class SharedViewerSuite : public ::testing::Test {
+ protected:
+  static void open(Expected<ViewerDocument> doc, int width, int height, ViewerOptions options,
+                   const std::filesystem::path& dir) {
+    dir_ = dir;
+    host_ = openSharedViewer(std::move(doc), width, height, std::move(options), dir, &skipReason_);
+  }
+  static void TearDownTestSuite() {
+    delete host_;
+    host_ = nullptr;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_);
+  }
+  void SetUp() override {
+    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+  }
+  Viewer& viewer() { return host_->viewer(); }
+  ViewerDocument& doc() { return viewer().document(); }
+
+  static inline OffscreenViewer* host_ = nullptr;
+  static inline std::string skipReason_;
+  static inline std::filesystem::path dir_;
+};
+
 // Mean absolute difference of two RGBA images over the rectangle [x0, x1) x [y0, y1), per
 // colour channel (alpha ignored).
 inline double meanDifference(const RgbaImage& a, const RgbaImage& b, int x0, int y0, int x1,

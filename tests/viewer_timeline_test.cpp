@@ -49,21 +49,17 @@ Scene testScene() {
   return s;
 }
 
-class Timeline : public ::testing::Test {
+class Timeline : public SharedViewerSuite<Timeline> {
  protected:
   static void SetUpTestSuite() {
     Expected<ViewerDocument> doc = ViewerDocument::create(testScene(), referenceMask());
     ASSERT_TRUE(doc.ok()) << doc.error().message;
     ViewerOptions options;
-    host_ = openSharedViewer(std::move(doc), kWidth, kHeight, options, tempDir(), &skipReason_);
-  }
-  static void TearDownTestSuite() {
-    delete host_;
-    host_ = nullptr;
-    std::filesystem::remove_all(tempDir());
+    open(std::move(doc), kWidth, kHeight, options, tempDir());
   }
   void SetUp() override {
-    if (!host_) GTEST_SKIP() << "no EGL: " << skipReason_;
+    SharedViewerSuite::SetUp();
+    if (IsSkipped()) return;
     // Every test starts from the test scene with nothing to undo into.
     while (doc().undo()) {
     }
@@ -83,8 +79,6 @@ class Timeline : public ::testing::Test {
   }
   static glm::vec2 whole(glm::vec2 p) { return glm::round(p); }
 
-  Viewer& viewer() { return host_->viewer(); }
-  ViewerDocument& doc() { return viewer().document(); }
   CurveEditor& editor() { return viewer().curveEditor(); }
   const CurveView& view() { return viewer().curveView(); }
   const Curve& curve(const ChannelTarget& t) { return doc().scene().findChannel(t)->curve; }
@@ -92,12 +86,7 @@ class Timeline : public ::testing::Test {
     const Key& key = curve(t).keys[k];
     return view().toPixel({key.time, key.value});
   }
-
-  static OffscreenViewer* host_;
-  static std::string skipReason_;
 };
-OffscreenViewer* Timeline::host_ = nullptr;
-std::string Timeline::skipReason_;
 
 TEST_F(Timeline, ShowingChannelsFramesAllTheirKeys) {
   const PixelRect& plot = view().plot();
