@@ -225,7 +225,10 @@ TEST_F(ViewerKeys, KeysTypedIntoATextFieldTriggerNoShortcut) {
   Scene otherScene;
   otherScene.frameEnd = 30;
   ASSERT_TRUE(saveScene(other, otherScene).ok());
-  run("slider zygomatic_major_l 0.5");
+  // A scene edit (so that the document has something to save: a slider alone is not a scene
+  // change), then a slider edit (the one an undo would take back).
+  run("range 0 40\nslider zygomatic_major_l 0.5");
+  ASSERT_TRUE(doc().isDirty());
   const Pose edited = doc().pose();
   // Ctrl+O opens the dialog, whose path field takes the keyboard.
   run("keyboard Ctrl+O\nframes 1");
