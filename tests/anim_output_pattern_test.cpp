@@ -54,6 +54,18 @@ TEST(OutputPattern, NegativeFramesKeepTheirSignInsideTheWidth) {
   EXPECT_NE(p.path(-7), p.path(7));
 }
 
+// A run wider than any number (the fuzzer's find: a fixed 48-byte buffer cut it short, and
+// every frame got the same file, each render overwriting the last).
+TEST(OutputPattern, AnyRunWidthPadsInFullAndKeepsFramesApart) {
+  const std::string hashes(92, '#');
+  Expected<OutputPattern> p = parseOutputPattern("r" + hashes + ".exr");
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->path(7).string(), "r" + std::string(91, '0') + "7.exr");
+  EXPECT_EQ(p->path(-7).string(), "r-" + std::string(90, '0') + "7.exr");
+  EXPECT_EQ(p->path(-2147483647 - 1).string(), "r-" + std::string(81, '0') + "2147483648.exr");
+  EXPECT_NE(p->path(1), p->path(2));
+}
+
 TEST(OutputPattern, EveryRunIsReplaced) {
   const OutputPattern p = parse("out/###/shot_#####.exr");
   EXPECT_EQ(p.frameRuns, 2);

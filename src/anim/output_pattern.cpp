@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
+#include <cstdint>
 #include <set>
 
 namespace mimic {
@@ -15,11 +15,14 @@ std::string lower(std::string s) {
   return s;
 }
 
-// printf's "%0*d": the sign counts toward the width.
+// printf's "%0*d" (the sign counts toward the width), for any width: a fixed buffer would cut
+// a wide run short and give every frame the same file.
 std::string padded(int frame, int width) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%0*d", width, frame);
-  return buffer;
+  const bool negative = frame < 0;
+  std::string digits = std::to_string(negative ? -int64_t(frame) : int64_t(frame));
+  const size_t body = size_t(std::max(0, width - (negative ? 1 : 0)));
+  if (digits.size() < body) digits.insert(0, body - digits.size(), '0');
+  return negative ? "-" + digits : digits;
 }
 
 Error bad(const std::string& text, const std::string& problem) {
