@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
 #include "mimic/mask/mask_io.h"
+#include "mimic/sim/spring_solver.h"
 
 namespace mimic {
 namespace {
@@ -21,7 +23,9 @@ TEST(MaskTessellation, DefaultDensityIsAtLeast20kVertices) {
   const MaskMesh& mm = defaultMesh();
   EXPECT_GE(mm.mesh.vertexCount(), 20000u);
   EXPECT_EQ(mm.mesh.vertexCount(), size_t(mm.columns) * size_t(mm.rows));
-  EXPECT_EQ(mm.mesh.triangleCount(), size_t(mm.columns - 1) * size_t(mm.rows - 1) * 2);
+  // The skin and the mouth's strip together are the whole grid.
+  EXPECT_EQ(mm.mesh.triangleCount() + mm.mouthTriangles.size(),
+            size_t(mm.columns - 1) * size_t(mm.rows - 1) * 2);
   EXPECT_TRUE(checkMesh(mm.mesh).ok());
 }
 
@@ -144,6 +148,120 @@ TEST(MaskTessellation, TrianglesFaceOutward) {
     if (p.id == "nose_tip") tip = &p;
   ASSERT_NE(tip, nullptr);
   EXPECT_GT(mm.mesh.normals[tip->vertex].z, 0.9f);
+}
+
+// Grid (column, row) of a vertex.
+std::pair<int, int> cell(const MaskMesh& mm, uint32_t v) {
+  return {int(v) % mm.columns, int(v) / mm.columns};
+}
+
+TEST(MaskTessellation, TheMouthLineIsCutBetweenTheCorners) {
+  const MaskMesh& mm = defaultMesh();
+  ASSERT_TRUE(mm.mouth.has_value());
+  const MouthSlit& m = *mm.mouth;
+  // The slit's row and its ends are the corners' vertices.
+  uint32_t left = 0, right = 0;
+  for (const PointVertex& p : mm.points) {
+    if (p.id == "mouth_corner_l") left = p.vertex;
+    if (p.id == "mouth_corner_r") right = p.vertex;
+  }
+  EXPECT_EQ(left, mm.vertex(m.lastColumn, m.row));
+  EXPECT_EQ(right, mm.vertex(m.firstColumn, m.row));
+  // On the mouth line's knot (v = 8 on the reference mask).
+  EXPECT_EQ(mm.vSamples[size_t(m.row)], std::round(mm.vSamples[size_t(m.row)]));
+  // Two triangles per quad of the strip, between the two rows and the two corners only.
+  EXPECT_EQ(mm.mouthTriangles.size(), size_t(2 * (m.lastColumn - m.firstColumn)));
+  for (const auto& t : mm.mouthTriangles)
+    for (uint32_t v : t) {
+      const auto [c, r] = cell(mm, v);
+      EXPECT_TRUE(r == m.row || r == m.row - 1);
+      EXPECT_GE(c, m.firstColumn);
+      EXPECT_LE(c, m.lastColumn);
+    }
+  // None of them is left in the skin, and they face outward like the skin.
+  std::set<std::array<uint32_t, 3>> skin(mm.mesh.triangles.begin(), mm.mesh.triangles.end());
+  for (const auto& t : mm.mouthTriangles) {
+    EXPECT_EQ(skin.count(t), 0u);
+    const glm::vec3 n = glm::cross(mm.mesh.positions[t[1]] - mm.mesh.positions[t[0]],
+                                   mm.mesh.positions[t[2]] - mm.mesh.positions[t[0]]);
+    EXPECT_GT(glm::dot(n, mm.mesh.normals[t[0]]), 0.0f);
+  }
+  // The vertices are the grid's, in the grid's order: the cut adds and moves none.
+  EXPECT_EQ(mm.mesh.vertexCount(), size_t(mm.columns) * size_t(mm.rows));
+  TessellationOptions closed;
+  closed.mouthOpening = false;
+  const MaskMesh whole = *tessellateMask(referenceMask(), closed);
+  EXPECT_FALSE(whole.mouth.has_value());
+  EXPECT_TRUE(whole.mouthTriangles.empty());
+  EXPECT_EQ(whole.mesh.positions, mm.mesh.positions);
+  EXPECT_EQ(whole.mesh.uvs, mm.mesh.uvs);
+  EXPECT_EQ(whole.mesh.triangleCount(), mm.mesh.triangleCount() + mm.mouthTriangles.size());
+}
+
+TEST(MaskTessellation, NoSpringCrossesTheMouth) {
+  const MaskMesh& mm = defaultMesh();
+  ASSERT_TRUE(mm.mouth.has_value());
+  const MouthSlit& m = *mm.mouth;
+  const SpringModel model = *buildSpringModel(mm.mesh);
+  size_t crossing = 0, lipSprings = 0;
+  for (size_t s = 0; s < model.springCount(); ++s) {
+    const auto [ca, ra] = cell(mm, model.order[model.springA[s]]);
+    const auto [cb, rb] = cell(mm, model.order[model.springB[s]]);
+    // A spring from the upper lip's side (row >= m.row) to the lower lip's (row < m.row)
+    // crosses between the rows somewhere between its columns: it must not be strictly
+    // inside the opening.
+    if ((ra >= m.row) == (rb >= m.row)) continue;
+    ++lipSprings;
+    if (std::max(ca, cb) > m.firstColumn && std::min(ca, cb) < m.lastColumn) ++crossing;
+  }
+  EXPECT_EQ(crossing, 0u);
+  EXPECT_GT(lipSprings, 0u);  // the skin beyond the corners still holds together
+  // Without the cut the same count finds the springs that held the lips together.
+  TessellationOptions closed;
+  closed.mouthOpening = false;
+  const MaskMesh whole = *tessellateMask(referenceMask(), closed);
+  const SpringModel wholeModel = *buildSpringModel(whole.mesh);
+  size_t wholeCrossing = 0;
+  for (size_t s = 0; s < wholeModel.springCount(); ++s) {
+    const auto [ca, ra] = cell(whole, wholeModel.order[wholeModel.springA[s]]);
+    const auto [cb, rb] = cell(whole, wholeModel.order[wholeModel.springB[s]]);
+    if ((ra >= m.row) != (rb >= m.row) && std::max(ca, cb) > m.firstColumn &&
+        std::min(ca, cb) < m.lastColumn)
+      ++wholeCrossing;
+  }
+  EXPECT_GT(wholeCrossing, size_t(3 * (m.lastColumn - m.firstColumn)));
+}
+
+TEST(MaskTessellation, TheMouthIsMirrorSymmetric) {
+  const MaskMesh& mm = defaultMesh();
+  ASSERT_TRUE(mm.mouth.has_value());
+  EXPECT_EQ(mm.mouth->firstColumn, mm.columns - 1 - mm.mouth->lastColumn);
+  // Every mouth triangle's mirror image (the columns reflected) is a mouth triangle.
+  const auto mirrored = [&](const std::array<uint32_t, 3>& t) {
+    std::set<uint32_t> out;
+    for (uint32_t v : t) {
+      const auto [c, r] = cell(mm, v);
+      out.insert(mm.vertex(mm.columns - 1 - c, r));
+    }
+    return out;
+  };
+  std::set<std::set<uint32_t>> strip;
+  for (const auto& t : mm.mouthTriangles) strip.insert(std::set<uint32_t>(t.begin(), t.end()));
+  for (const auto& t : mm.mouthTriangles) EXPECT_EQ(strip.count(mirrored(t)), 1u);
+}
+
+TEST(MaskTessellation, NoMouthWithoutBothCorners) {
+  WrinkleMask mask = referenceMask();
+  std::erase_if(mask.points, [](const CharacteristicPoint& p) { return p.id == "mouth_corner_l"; });
+  const MaskMesh mm = *tessellateMask(mask);
+  EXPECT_FALSE(mm.mouth.has_value());
+  EXPECT_TRUE(mm.mouthTriangles.empty());
+  EXPECT_EQ(mm.mesh.triangleCount(), size_t(mm.columns - 1) * size_t(mm.rows - 1) * 2);
+  // Corners on one quad give no opening either (nothing between the two corner edges).
+  WrinkleMask narrow = referenceMask();
+  for (CharacteristicPoint& p : narrow.points)
+    if (p.id == "mouth_corner_l" || p.id == "mouth_corner_r") p.uv.x = 21.0;
+  EXPECT_FALSE(tessellateMask(narrow)->mouth.has_value());
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "mimic/mask/mask_io.h"
+#include "mimic/sim/spring_solver.h"
 
 namespace mimic {
 namespace {
@@ -154,12 +155,44 @@ TEST(MuscleRig, JawOpeningRotatesTheChinDownAndBack) {
   for (const PointVertex& p : face().points)
     if (p.id == "chin") chin = &p;
   ASSERT_NE(chin, nullptr);
-  EXPECT_LT(f[chin->vertex].y, 0.0f);
-  EXPECT_LT(f[chin->vertex].z, 0.0f);  // the chin swings back toward the neck
+  // Below the mouth opening the jaw drives the skin with the rest feedback's anisotropy (20
+  // along the surface, 400 more along the normal: SpringSolverOptions), so the displacement
+  // it alone would give against that feedback is the direction to check: down and back.
+  const SpringSolverOptions s;
+  const glm::dvec3 n = glm::normalize(glm::dvec3(face().mesh.normals[chin->vertex]));
+  const glm::dvec3 force(f[chin->vertex]);
+  const double kr = s.restStiffness, kn = s.restNormalStiffness;
+  const glm::dvec3 d = force / kr - (kn / (kr * (kr + kn))) * glm::dot(n, force) * n;
+  EXPECT_LT(d.y, -5.0);
+  EXPECT_LT(d.z, -5.0);  // the chin swings back toward the neck
   // Not linear in the amplitude: a rotation.
   std::vector<glm::vec3> f2;
   rig().forces(single("jaw_open", 2.0), f2);
   EXPECT_NE(f2[chin->vertex].z, 2.0f * f[chin->vertex].z);
+}
+
+TEST(MuscleRig, TheJawStepsAcrossTheMouthOpening) {
+  // Between the corners the lower lip rides on the jaw and the upper lip stays: the jaw's
+  // weight steps from 0 to 1 across the slit, and only below it is the skin's anchor carried.
+  const MaskMesh& m = face();
+  ASSERT_TRUE(m.mouth.has_value());
+  const ActionInfluence::Jaw& j = rig().influence(*rig().find("jaw_open")).jaws.at(0);
+  const auto weightOf = [&](uint32_t v) {
+    for (size_t k = 0; k < j.vertices.size(); ++k)
+      if (j.vertices[k] == v) return std::pair(double(j.weights[k]), double(j.normalStiffness[k]));
+    return std::pair(0.0, 0.0);
+  };
+  const int centre = (m.mouth->firstColumn + m.mouth->lastColumn) / 2;
+  for (int c = centre - 1; c <= centre + 1; ++c) {
+    const auto [upperW, upperN] = weightOf(m.vertex(c, m.mouth->row));
+    const auto [lowerW, lowerN] = weightOf(m.vertex(c, m.mouth->row - 1));
+    EXPECT_LT(upperW, 0.01) << c;
+    EXPECT_EQ(upperN, 0.0) << c;
+    EXPECT_GT(lowerW, 0.9) << c;
+    EXPECT_NEAR(lowerN, 20.0 * j.stiffness * lowerW, 1e-3 * j.stiffness) << c;
+  }
+  // Far beyond the corners, on the cheek, no anchor is carried.
+  EXPECT_EQ(weightOf(m.vertex(m.mouth->firstColumn / 2, m.mouth->row - 4)).second, 0.0);
 }
 
 TEST(MuscleRig, ExpressionsResolveToActionAmplitudes) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,8 @@
 
 #include "mimic/mask/mask_io.h"
 #include "mimic/sim/face_rig.h"
+#include "mimic/transfer/mask_transfer.h"
+#include "transfer_faces.h"
 
 namespace mimic {
 namespace {
@@ -35,6 +38,20 @@ std::vector<size_t> turnedOver(const TriMesh& rest, const std::vector<glm::vec3>
 
 FaceRig& defaultRig() {
   static FaceRig rig = *FaceRig::create(referenceMask());
+  return rig;
+}
+
+// The transfer tests' broad, turned, re-meshed face (tests/transfer_faces.h), its mask
+// transferred from the reference one: the face skin_folds_bench measures beside the default.
+FaceRig& transferredRig() {
+  static FaceRig rig = [] {
+    using namespace testing_faces;
+    const FaceTransform t = broadTurned();
+    Expected<TransferResult> r =
+        transferMask(referenceMask(), irregularFace(t), irregularFaceLandmarks(t));
+    EXPECT_TRUE(r.ok()) << r.error().message;
+    return *FaceRig::create(r->mask);
+  }();
   return rig;
 }
 
@@ -93,7 +110,9 @@ std::vector<ActionFolds> singleActionFolds(double amplitude) {
     amps[a] = amplitude;
     rig.resetToRest();
     EXPECT_TRUE(rig.setAmplitudes(amps).ok());
-    EXPECT_TRUE(rig.settle(quick).converged) << id;
+    // Past full amplitude the jaw's folds at the sides of the jaw keep creeping, and the
+    // settle stops at its time limit (4 s) instead.
+    EXPECT_TRUE(rig.settle(quick).converged || (id == "jaw_open" && amplitude > 1.0)) << id;
     out.push_back({id, turnedOver(rig.restMesh().mesh, rig.positions())});
   }
   return out;
@@ -110,8 +129,8 @@ TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
   // own blurred field) and over under 0.1 % of the skin (the worst, zygomatic major, folds 32
   // of 46,508 triangles at the mouth corner). jaw_open is the known exception (docs/muscles.md):
-  // 32 degrees of jaw on a mask with no mouth opening fold the skin under the chin (300
-  // triangles); it is held under 1 % here so that it cannot get worse unnoticed.
+  // 32 degrees of jaw fold the skin at the sides of the jaw and under the chin (278
+  // triangles, JawOpenPartsTheLipsWithoutFolds); it is held under 1 % here.
   const TriMesh& rest = defaultRig().restMesh().mesh;
   const MuscleRig& muscles = defaultRig().muscles();
   for (const ActionFolds& f : singleActionFolds(2.0)) {
@@ -127,6 +146,74 @@ TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
       const auto& tri = rest.triangles[t];
       EXPECT_TRUE(reached[tri[0]] || reached[tri[1]] || reached[tri[2]])
           << f.id << " folds triangle " << t << " outside its field";
+    }
+  }
+}
+
+// jaw_open alone on `rig`, settled at `amplitude`.
+std::vector<glm::vec3> jawOpen(FaceRig& rig, double amplitude) {
+  rig.resetToRest();
+  EXPECT_TRUE(rig.setAmplitude("jaw_open", amplitude).ok());
+  EXPECT_TRUE(rig.settle().converged || amplitude > 1.0);  // see singleActionFolds
+  return rig.positions();
+}
+
+// With the mouth opening (mask_tessellation.h) the jaw parts the lips instead of stretching
+// closed ones: at full amplitude (16 degrees of jaw) no triangle turns over on either face.
+// Past it, 24 and 32 degrees of jaw still fold the skin where the jaw's band fades out at the
+// sides of the jaw and along the mask's lower edge under the chin (docs/muscles.md: 202 and
+// 278 triangles on the default face, 119 and 260 on the transferred one, 158/300 and
+// 289/452 before the opening): under 1 % of the skin, and none at the mouth, whose lips now
+// part freely (nothing within 8 grid rows of the slit between the corners' columns).
+TEST(SkinQuality, JawOpenPartsTheLipsWithoutFolds) {
+  for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
+    const MaskMesh& mm = rig->restMesh();
+    ASSERT_TRUE(mm.mouth.has_value());
+    EXPECT_EQ(turnedOver(mm.mesh, jawOpen(*rig, 1.0)).size(), 0u);
+    for (const double amplitude : {1.5, 2.0}) {
+      const std::vector<size_t> turned = turnedOver(mm.mesh, jawOpen(*rig, amplitude));
+      EXPECT_LT(turned.size(), mm.mesh.triangleCount() / 100) << amplitude;
+      size_t atTheMouth = 0;
+      for (size_t t : turned)
+        for (uint32_t v : mm.mesh.triangles[t]) {
+          const int c = int(v) % mm.columns, r = int(v) / mm.columns;
+          atTheMouth += std::abs(r - mm.mouth->row) <= 8 && c >= mm.mouth->firstColumn &&
+                        c <= mm.mouth->lastColumn;
+        }
+      EXPECT_EQ(atTheMouth, 0u) << amplitude;
+    }
+  }
+}
+
+TEST(SkinQuality, TheLipsPartWithTheJawAndNeutralStaysAtRest) {
+  for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
+    const MaskMesh& mm = rig->restMesh();
+    ASSERT_TRUE(mm.mouth.has_value());
+    const int centre = (mm.mouth->firstColumn + mm.mouth->lastColumn) / 2;
+    const uint32_t upper = mm.vertex(centre, mm.mouth->row);
+    const uint32_t lower = mm.vertex(centre, mm.mouth->row - 1);
+    const auto gap = [&](const std::vector<glm::vec3>& p) {
+      return glm::length(p[upper] - p[lower]);
+    };
+    // Neutral: exactly the rest mesh, the strip at its rest width (about a grid row, 1.5 mm).
+    rig->resetToRest();
+    ASSERT_TRUE(rig->setExpression("neutral").ok());
+    rig->settle();
+    EXPECT_EQ(rig->positions(), mm.mesh.positions);
+    const float rest = gap(mm.mesh.positions);
+    EXPECT_LT(rest, 2.0f);
+    // The gap grows with the jaw; the lower lip follows the jaw, the upper lip stays.
+    const std::vector<glm::vec3> half = jawOpen(*rig, 0.5), full = jawOpen(*rig, 1.0);
+    EXPECT_GT(gap(half), rest + 5.0f);
+    EXPECT_GT(gap(full), gap(half) + 5.0f);
+    EXPECT_GT(gap(full), 15.0f);  // 22.7 mm on the default face
+    EXPECT_LT(glm::length(full[upper] - mm.mesh.positions[upper]), 0.5f);
+    // Across the opening, every pair of facing lip vertices parts.
+    for (int c = mm.mouth->firstColumn + 1; c < mm.mouth->lastColumn; ++c) {
+      const uint32_t a = mm.vertex(c, mm.mouth->row), b = mm.vertex(c, mm.mouth->row - 1);
+      EXPECT_GT(glm::length(full[a] - full[b]),
+                glm::length(mm.mesh.positions[a] - mm.mesh.positions[b]))
+          << c;
     }
   }
 }

@@ -149,6 +149,7 @@ int runBake(const BakeOpts& o) {
   // then exactly zero and the target leaves the vertex out.
   TriMesh rest = evaluator->restMesh().mesh;
   rest.normals = computeVertexNormals(rest.positions, rest.triangles);
+  rest.triangles = skinAndMouthTriangles(evaluator->restMesh());  // the mouth's interior too
   Expected<GltfAnimationWriter> writer = GltfAnimationWriter::create(rest, go);
   if (!writer) return fail(kCmd, writer.error().message);
 

@@ -78,11 +78,13 @@ int runExportFace(const FaceOpts& o) {
     return fail("export-face", f.error().message);
   MeshWriteOptions w;
   w.name = o.scene.empty() && o.mask.empty() ? "mimic_default_face" : "mimic_face";
-  if (Status st = writeMesh(o.out, mm->mesh, w); !st)
-    return fail("export-face", st.error().message);
+  TriMesh file = mm->mesh;
+  file.triangles = skinAndMouthTriangles(*mm);  // the mouth's strip closes the mouth line
+  if (Status st = writeMesh(o.out, file, w); !st) return fail("export-face", st.error().message);
   const Aabb box = boundingBox(mm->mesh.positions);
   std::cout << "wrote " << o.out << ": " << mm->mesh.vertexCount() << " vertices, "
-            << mm->mesh.triangleCount() << " triangles, " << mm->wrinkles.size() << " wrinkles, "
+            << file.triangleCount() << " triangles (" << mm->mouthTriangles.size()
+            << " of them the mouth's interior), " << mm->wrinkles.size() << " wrinkles, "
             << mm->points.size() << " characteristic points; size " << box.size().x << " x "
             << box.size().y << " x " << box.size().z << " mm\n";
   return kExitOk;

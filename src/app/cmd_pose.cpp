@@ -149,6 +149,7 @@ int runPose(const PoseOpts& o) {
   TriMesh mesh = rig->restMesh().mesh;
   mesh.positions = std::move(posed);
   mesh.normals = computeVertexNormals(mesh.positions, mesh.triangles);
+  mesh.triangles = skinAndMouthTriangles(rig->restMesh());  // the mouth's interior too
   MeshWriteOptions w;
   w.name = "mimic_posed_face";
   if (Status st = writeMesh(o.out, mesh, w); !st) return fail("pose", st.error().message);

@@ -80,6 +80,33 @@ void buildTriangles(MaskMesh& mm) {
   }
 }
 
+const CharacteristicPoint* findPoint(const WrinkleMask& mask, const std::string& id) {
+  for (const CharacteristicPoint& p : mask.points)
+    if (p.id == id) return &p;
+  return nullptr;
+}
+
+// Cuts the mouth line between the corners: the quads of the row below it leave the skin for
+// mm.mouthTriangles. buildTriangles() wrote quad (c, r) as triangles 2 (c + (columns - 1) r)
+// and the next, so the strip is found by index and the skin's order is kept.
+void cutMouth(MaskMesh& mm, const WrinkleMask& mask) {
+  const CharacteristicPoint* left = findPoint(mask, "mouth_corner_l");
+  const CharacteristicPoint* right = findPoint(mask, "mouth_corner_r");
+  if (!left || !right) return;
+  const int row = nearestSample(mm.vSamples, 0.5 * (left->uv.y + right->uv.y));
+  const int first = nearestSample(mm.uSamples, std::min(left->uv.x, right->uv.x));
+  const int last = nearestSample(mm.uSamples, std::max(left->uv.x, right->uv.x));
+  // Two quads at least, so that the opening has an inside between its two corner edges.
+  if (row < 1 || last - first < 2) return;
+  mm.mouth = MouthSlit{row, first, last};
+  const size_t quadsPerRow = size_t(mm.columns - 1);
+  const size_t begin = 2 * (size_t(row - 1) * quadsPerRow + size_t(first));
+  const size_t end = 2 * (size_t(row - 1) * quadsPerRow + size_t(last));
+  auto& tris = mm.mesh.triangles;
+  mm.mouthTriangles.assign(tris.begin() + long(begin), tris.begin() + long(end));
+  tris.erase(tris.begin() + long(begin), tris.begin() + long(end));
+}
+
 }  // namespace
 
 std::vector<double> gradedSamples(int patches, const std::vector<int>& refinedKnots,
@@ -105,6 +132,12 @@ std::vector<double> gradedSamples(int patches, const std::vector<int>& refinedKn
     out.push_back(p + 1.0);
   }
   return out;
+}
+
+std::vector<std::array<uint32_t, 3>> skinAndMouthTriangles(const MaskMesh& mm) {
+  std::vector<std::array<uint32_t, 3>> all = mm.mesh.triangles;
+  all.insert(all.end(), mm.mouthTriangles.begin(), mm.mouthTriangles.end());
+  return all;
 }
 
 Expected<MaskMesh> tessellateMask(const WrinkleMask& mask, const TessellationOptions& options) {
@@ -143,6 +176,7 @@ Expected<MaskMesh> tessellateMask(const WrinkleMask& mask, const TessellationOpt
     }
   }
   buildTriangles(mm);
+  if (options.mouthOpening) cutMouth(mm, mask);
 
   const std::vector<int> uKnot = knotIndices(mm.uSamples, pu);
   const std::vector<int> vKnot = knotIndices(mm.vSamples, pv);

@@ -68,8 +68,19 @@ Status RenderScene::validate() const {
         if (v >= mesh->positions.size())
           return Error{"mesh: triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
                        " of " + std::to_string(mesh->positions.size())};
+    if (interior) {
+      for (size_t t = 0; t < interior->triangles.size(); ++t)
+        for (uint32_t v : interior->triangles[t])
+          if (v >= mesh->positions.size())
+            return Error{"interior: triangle " + std::to_string(t) + " uses vertex " +
+                         std::to_string(v) + " of " + std::to_string(mesh->positions.size())};
+      if (!(interior->material.roughness > 0.0f && interior->material.roughness <= 1.0f))
+        return Error{"interior material: roughness must be in (0, 1]"};
+    }
   } else if (!vertexColors.empty()) {
     return Error{"vertexColors given without a mesh"};
+  } else if (interior && !interior->triangles.empty()) {
+    return Error{"interior given without a mesh"};
   }
   if (Status st = checkLights(lights); !st) return st;
   if (!(material.roughness > 0.0f && material.roughness <= 1.0f))

@@ -151,6 +151,13 @@ void resetState() {
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
 }
 
+void setMaterial(const Program& p, const SkinMaterial& m) {
+  glUniform3fv(p.uniform("uAlbedo"), 1, glm::value_ptr(srgbToLinear(m.albedo)));
+  glUniform1f(p.uniform("uSubsurface"), m.subsurface);
+  glUniform1f(p.uniform("uRoughness"), m.roughness);
+  glUniform1f(p.uniform("uF0"), 0.056f * m.specular);
+}
+
 float overlayDepthOffset(const RenderScene& scene) {
   if (scene.overlayDepthOffset) return *scene.overlayDepthOffset;
   if (scene.mesh && !scene.mesh->positions.empty())
@@ -260,7 +267,8 @@ void SceneRenderer::Impl::uploadMesh(const RenderScene& scene) {
   linearColors.resize(scene.vertexColors.size());
   for (size_t i = 0; i < linearColors.size(); ++i)
     linearColors[i] = srgbToLinear(scene.vertexColors[i]);
-  mesh.upload(*scene.mesh, linearColors);
+  static const std::vector<std::array<uint32_t, 3>> kNone;
+  mesh.upload(*scene.mesh, linearColors, scene.interior ? scene.interior->triangles : kNone);
 }
 
 void SceneRenderer::Impl::drawBackground(const RenderScene& scene) {
@@ -282,11 +290,7 @@ void SceneRenderer::Impl::drawShadedMesh(const RenderScene& scene) {
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glUseProgram(p.get());
-  const SkinMaterial& m = scene.material;
-  glUniform3fv(p.uniform("uAlbedo"), 1, glm::value_ptr(srgbToLinear(m.albedo)));
-  glUniform1f(p.uniform("uSubsurface"), m.subsurface);
-  glUniform1f(p.uniform("uRoughness"), m.roughness);
-  glUniform1f(p.uniform("uF0"), 0.056f * m.specular);
+  setMaterial(p, scene.material);
   const glm::mat4 view = scene.camera.viewMatrix();
   const Lights& lights = scene.lights;
   glm::vec3 directions[3], radiance[3];
@@ -306,6 +310,10 @@ void SceneRenderer::Impl::drawShadedMesh(const RenderScene& scene) {
     glUniform1f(p.uniform("uWireWidth"), scene.wireWidthPixels);
   }
   mesh.draw();
+  if (scene.interior) {
+    setMaterial(p, scene.interior->material);
+    mesh.drawInterior();
+  }
 }
 
 void SceneRenderer::Impl::drawOverlays(const RenderScene& scene) {
@@ -428,6 +436,7 @@ Status SceneRenderer::drawGeometry(const RenderScene& scene, int width, int heig
         space == NormalSpace::View ? glm::mat3(scene.camera.viewMatrix()) : glm::mat3(1.0f);
     glUniformMatrix3fv(p.uniform("uNormalToOutput"), 1, GL_FALSE, glm::value_ptr(toOutput));
     m.mesh.draw();
+    m.mesh.drawInterior();
     glUseProgram(0);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -64,6 +64,9 @@ Status ShotRenderer::renderFrame(int frame, ShotFrame* out) {
 
   RenderScene scene;
   scene.mesh = &mesh_;
+  InteriorSurface mouth;  // behind the lips' opening
+  mouth.triangles = evaluator_.restMesh().mouthTriangles;
+  scene.interior = &mouth;
   scene.camera = camera_;
   scene.lights = sceneLights(evaluator_.scene().lights);
   const RenderOutputs outputs = outputsFor(options_.format);

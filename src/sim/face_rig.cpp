@@ -1,5 +1,6 @@
 #include "mimic/sim/face_rig.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -31,7 +32,11 @@ Expected<FaceRig> FaceRig::create(const WrinkleMask& mask, const FaceRigOptions&
   if (Status st = options.validate(); !st) return st.error();
   Expected<MaskMesh> rest = tessellateMask(mask, options.tessellation);
   if (!rest) return rest.error();
-  Expected<MuscleRig> muscles = MuscleRig::create(*rest, mask);
+  MuscleRigOptions muscleOptions;
+  // The jaw carries the rest feedback's anchor with the skin's own anisotropy.
+  const double kr = options.solver.restStiffness, kn = options.solver.restNormalStiffness;
+  muscleOptions.jawNormalRatio = kr > 0.0 ? std::min(kn / kr, 1000.0) : 0.0;
+  Expected<MuscleRig> muscles = MuscleRig::create(*rest, mask, muscleOptions);
   if (!muscles) return muscles.error();
   SpringModelOptions springs = options.springs;
   if (options.useSkinZones) springs.stiffnessScale = skinStiffnessScale(*rest, mask);

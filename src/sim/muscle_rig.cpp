@@ -24,9 +24,34 @@ double smoothstep(double a, double b, double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+// The mouth opening seen by the jaw: the lower lip's side of the slit (v below the mouth line)
+// and how far from the corners, as the share s of the lips that part (1 over the middle of the
+// mouth, 1/2 at the corners, 0 half the mouth's width beyond them).
+struct JawMouth {
+  double v = 0.0;        // the mouth line (the upper lip's edge)
+  double centreU = 0.0;  // between the corners
+  double halfWidth = 1.0;
+  double share(double u) const {
+    return 1.0 - smoothstep(0.5, 1.5, std::abs(u - centreU) / halfWidth);
+  }
+  // Below the lips, how much of the skin's anchor the mandible carries: the lower lip and the
+  // chin ride on the bone (1 out to 3/4 of the mouth's half-width from its middle), the cheek
+  // beyond slides over the masseter (0 from 2 1/4 half-widths).
+  double carried(double u) const {
+    return 1.0 - smoothstep(0.75, 2.25, std::abs(u - centreU) / halfWidth);
+  }
+};
+
 // The jaw moves the skin below the mouth line: a band across the lips in v, fading laterally.
-double jawWeight(const MaskZone& z, glm::dvec2 uv) {
-  const double below = 1.0 - smoothstep(z.centre.y - z.radii.y, z.centre.y + z.radii.y, uv.y);
+// With a mouth opening, between the corners the band becomes a step at the slit: the lower lip
+// rides on the jaw (weight 1) and the upper lip stays (0), the two lips parting; it blends back
+// into the band beyond the corners, where the cheek is one sheet.
+double jawWeight(const MaskZone& z, glm::dvec2 uv, const std::optional<JawMouth>& mouth) {
+  double below = 1.0 - smoothstep(z.centre.y - z.radii.y, z.centre.y + z.radii.y, uv.y);
+  if (mouth) {
+    const double s = mouth->share(uv.x);
+    below = s * (uv.y < mouth->v ? 1.0 : 0.0) + (1.0 - s) * below;
+  }
   const double lateral = std::abs(uv.x - z.centre.x) / z.radii.x;
   return below * (1.0 - smoothstep(std::max(z.inner, 0.0), 1.0, lateral));
 }
@@ -99,7 +124,8 @@ class FieldBuilder {
       : rest_(rest),
         surface_(mask.surface()),
         area_(vertexAreas(rest.mesh)),
-        smoothing_(options.fieldSmoothing) {}
+        smoothing_(options.fieldSmoothing),
+        normalRatio_(options.jawNormalRatio) {}
 
   // A field's strength is a force density: a node carries the force of the skin it stands
   // for (strength * A / kFieldReferenceArea for a node of area A), so the same muscle pulls the
@@ -205,7 +231,20 @@ class FieldBuilder {
     glm::dvec3 centroid(0.0);
     double total = 0.0;
     std::vector<glm::dvec3> weight(rest_.mesh.vertexCount(), glm::dvec3(0.0));
-    for (size_t i = 0; i < weight.size(); ++i) weight[i].x = jawWeight(f.zone, node(i).uv);
+    std::optional<JawMouth> mouth;
+    if (rest_.mouth) {
+      const double ur = rest_.uSamples[size_t(rest_.mouth->firstColumn)];
+      const double ul = rest_.uSamples[size_t(rest_.mouth->lastColumn)];
+      // Halfway between the two lips' rows: the upper lip's edge is on the mouth line.
+      const double vm = 0.5 * (rest_.vSamples[size_t(rest_.mouth->row)] +
+                               rest_.vSamples[size_t(rest_.mouth->row) - 1]);
+      mouth = JawMouth{vm, 0.5 * (ur + ul), 0.5 * (ul - ur)};
+    }
+    std::vector<double> carried(weight.size(), 0.0);
+    for (size_t i = 0; i < weight.size(); ++i) {
+      weight[i].x = jawWeight(f.zone, node(i).uv, mouth);
+      if (mouth && node(i).uv.y < mouth->v) carried[i] = mouth->carried(node(i).uv.x);
+    }
     // Across the lips the jaw's band is the mouth line itself: blurred along the rows only.
     blurOverGrid(weight, rest_, smoothing_, false);
     for (size_t i = 0; i < rest_.mesh.vertexCount(); ++i) {
@@ -215,6 +254,8 @@ class FieldBuilder {
       j.vertices.push_back(uint32_t(i));
       j.weights.push_back(float(w));
       j.offsets.push_back(glm::vec3(x.p - j.pivot));
+      j.normals.push_back(glm::vec3(x.n));
+      j.normalStiffness.push_back(float(j.stiffness * normalRatio_ * w * carried[i]));
       centroid += w * x.p;
       total += w;
     }
@@ -272,6 +313,7 @@ class FieldBuilder {
   CardinalSurface surface_;
   std::vector<double> area_;
   double smoothing_;
+  double normalRatio_;
 };
 
 glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
@@ -285,6 +327,8 @@ glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
 Status MuscleRigOptions::validate() const {
   if (!(fieldSmoothing >= 0.0 && fieldSmoothing <= 100.0))
     return Error{"muscle rig: field smoothing must be in [0, 100] mm"};
+  if (!(jawNormalRatio >= 0.0 && jawNormalRatio <= 1000.0))
+    return Error{"muscle rig: the jaw's normal stiffness ratio must be in [0, 1000]"};
   return {};
 }
 
@@ -331,7 +375,9 @@ void MuscleRig::forces(const std::vector<double>& amplitudes, std::vector<glm::v
       for (size_t k = 0; k < j.vertices.size(); ++k) {
         const glm::dvec3 off(j.offsets[k]);
         const glm::dvec3 delta = rotate(off, j.axis, angle) - off;
-        out[j.vertices[k]] += glm::vec3(j.stiffness * double(j.weights[k]) * delta);
+        const glm::dvec3 n(j.normals[k]);
+        out[j.vertices[k]] += glm::vec3(j.stiffness * double(j.weights[k]) * delta +
+                                        double(j.normalStiffness[k]) * glm::dot(n, delta) * n);
       }
     }
   }

@@ -316,6 +316,9 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   }
   RenderScene scene;
   scene.mesh = &mesh_;
+  InteriorSurface mouth;  // behind the lips' opening
+  mouth.triangles = rig_->restMesh().mouthTriangles;
+  scene.interior = &mouth;
   const Aabb box = viewBox();
   const float radius = 0.5f * glm::length(box.size()) + glm::length(camera_.target - box.center());
   scene.camera = camera_.toCamera(radius);

@@ -64,9 +64,19 @@ struct SkinMaterial {
   float specular = 0.5f;    // scales skin's F0 of about 0.028 (0 = none, 1 = 2x)
 };
 
+// What lies behind an opening of the skin (the mouth's interior): a surface on the mesh's own
+// vertices, drawn with its own material so that it follows the skin around it. The default is
+// the dark, matte red of a mouth cavity in shadow.
+struct InteriorSurface {
+  std::vector<std::array<uint32_t, 3>> triangles;  // into RenderScene::mesh's vertices
+  SkinMaterial material{{0.20f, 0.06f, 0.06f}, 0.0f, 0.9f, 0.0f};
+};
+
 struct RenderScene {
   const TriMesh* mesh = nullptr;  // may be null: only the background and overlays are drawn
   SkinMaterial material;
+  // Optional, borrowed like the mesh: drawn after it with its own material (no vertex colours).
+  const InteriorSurface* interior = nullptr;
   // Optional per-vertex colour multiplied into the albedo (a mask or heat map); sRGB.
   std::vector<glm::vec3> vertexColors;
   std::vector<Polyline> lines;

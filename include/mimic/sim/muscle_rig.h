@@ -23,7 +23,9 @@
 //              short radius, R the zone's long radius in mm)
 //   pucker     F = s w (C + param max(0, n.n_c) n)                  ring + protrusion (n_c the
 //              normal at the ring's centre)
-//   jaw        F = s w_band (R(axis, amp*param deg)(P-Q) + Q - P)   rotation about the TMJ axis
+//   jaw        F = s w_band D + s r c n (n.D),  D = R(axis, amp*param deg)(P-Q) + Q - P
+//              rotation about the TMJ axis (with a mouth opening: w_band steps across the slit,
+//              c the share of the skin's anchor the mandible carries, r = jawNormalRatio)
 //   lid        F = -s w g(v) t_v                                    lids close over the eye
 //   line       F = s w min(1, dist/2mm) T(L(P)-P)/|T(L(P)-P)|      contraction toward a line
 //   pressure   F = s w n                                            bulging muscle belly
@@ -66,12 +68,21 @@ struct ActionInfluence {
     std::vector<uint32_t> vertices;
     std::vector<float> weights;
     std::vector<glm::vec3> offsets;  // P - pivot
+    // Rest normals, and the drive along them per mm (g/s^2) added to stiffness * weight.
+    std::vector<glm::vec3> normals;
+    std::vector<float> normalStiffness;
   };
   std::vector<Jaw> jaws;
 };
 
 struct MuscleRigOptions {
   double fieldSmoothing = kFieldSmoothing;  // mm, in [0, 100]; 0 = the fields as authored
+  // Where the mandible carries the skin's anchor (the lower lip and chin, below a mouth
+  // opening), the jaw drives the skin along its rest normal this many times harder than along
+  // the surface: the rest feedback's own anisotropy (SpringSolverOptions restNormalStiffness /
+  // restStiffness, 400 / 20 by default; FaceRig passes its solver's), so the skin there follows
+  // the bone instead of being held against the tissue it rides on. In [0, 1000].
+  double jawNormalRatio = 20.0;
   Status validate() const;
 };
 
