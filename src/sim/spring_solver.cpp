@@ -378,6 +378,7 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
     : model_(std::move(model)), options_(options) {
   assert(options_.validate().ok());
   const size_t n = model_.vertexCount();
+  assert(n <= kMaxSolverVertices);  // the kernels address vertices by 32-bit float offsets
   rest_.assign(4 * n, 0.0f);
   normal_.assign(4 * n, 0.0f);
   for (size_t i = 0; i < n; ++i) {
@@ -421,7 +422,8 @@ void SpringSolver::buildSweep() {
     sweepL_[t] = model_.restLength[s];
   }
   // Per chunk, the highest vertex its springs (and every earlier chunk's) touch, and the
-  // vertex its integration stops at; the last chunk integrates everything.
+  // vertex its integration stops at (at most the next chunk's first smaller end); the last chunk
+  // integrates everything.
   const size_t chunks = (padded + kChunk - 1) / kChunk;
   sweepReach_.assign(chunks, 0);
   uint32_t reach = 0;
@@ -430,10 +432,16 @@ void SpringSolver::buildSweep() {
     for (size_t s = c * kChunk; s < end; ++s) reach = std::max(reach, sweepB_[s]);
     sweepReach_[c] = end < padded ? std::max(reach, sweepA_[end]) : uint32_t(n);
   }
+  // The kernels take the ends as float offsets (see sweep::Sweep::a).
+  for (auto* ends : {&sweepA_, &sweepB_})
+    for (uint32_t& e : *ends) e *= 4;
 }
 
 Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolverOptions& options) {
   if (Status st = options.validate(); !st) return st.error();
+  if (model.vertexCount() > kMaxSolverVertices)
+    return Error{"spring model has " + std::to_string(model.vertexCount()) +
+                 " vertices; the solver takes at most " + std::to_string(kMaxSolverVertices)};
   return SpringSolver(std::move(model), options);
 }
 

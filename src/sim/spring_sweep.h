@@ -9,9 +9,10 @@
 
 namespace mimic::sweep {
 
-// Springs go through the kernel four at a time (the model is padded to whole groups); every
-// kChunk springs the vertices whose forces are complete are integrated.
-constexpr size_t kGroup = 4, kChunk = 64;
+// Springs go through the kernel four (SSE2) or eight (AVX2, AVX-512) at a time, so the model
+// is padded to whole groups of eight; every kChunk springs the vertices whose forces are
+// complete are integrated.
+constexpr size_t kGroup = 8, kChunk = 128;
 // At most this many steps share one pass over memory (see StepsFunction).
 constexpr int kMaxFused = 4;
 
@@ -19,9 +20,11 @@ constexpr int kMaxFused = 4;
 struct Sweep {
   float* x;  // positions, 4 floats per vertex
   float* v;  // velocities
-  float* f;  // spring forces gathered so far this step (zero between steps)
+  float* f;  // minus the spring forces gathered so far this step (zero between steps)
   const float *ext, *rest, *normal, *decay, *dtInvMass;
-  const uint32_t *a, *b;  // springs, sorted by a < b, padded to kGroup
+  // Springs as float offsets of their ends (4 i for vertex i, so an end is one scaled-index
+  // load), sorted by a < b, padded to kGroup.
+  const uint32_t *a, *b;
   const float *k, *len0;
   // reach[c]: the highest vertex that the springs of chunks 0..c touch or integrate; the last
   // chunk's is `vertices` (it integrates them all).
@@ -35,7 +38,7 @@ struct Cursor {
   static constexpr size_t kFinished = ~size_t(0);
   size_t s = 0;      // next spring, or kFinished
   size_t done = 0;   // vertices below this are integrated
-  uint32_t cur = 0;  // the smaller end whose springs `run` is summing
+  uint32_t cur = 0;  // the smaller end whose springs `run` is summing (a float offset)
   float run[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   bool finished() const { return s == kFinished; }
   // A step's cursor before its first chunk.

@@ -105,20 +105,27 @@ inline F4 overPositive(F4 value, F4 len) {
 // still to come only read vertices that have not moved yet: the same step as summing all
 // forces first, in one pass over memory instead of three.
 //
-// Per spring: d = P_b - P_a, c = k (|d| - l0) / |d| (0 for |d| = 0), F_a += c d, F_b -= c d.
-// A vertex's springs as the smaller end are consecutive, so their sum is kept in a register
-// (`run`) and added once; the other ends are scattered. Per vertex, symplectic Euler:
-// F = (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) + F_springs, v = (v + dt F / m) exp(-h dt / m),
-// P += dt v, and the spring force is cleared for the next step.
+// Per spring: d = P_b - P_a, c = k (|d| - l0) / |d| (0 for |d| = 0), cd = c d, F_a += cd,
+// F_b -= cd. A vertex's springs as the smaller end are consecutive, so their sum is kept in a
+// register (`run`) and folded in once; the other ends are scattered. The accumulator holds
+// minus the spring force, G = ((0 + cd) + cd') ... - run, so each scatter is one add with a
+// memory operand (G_b += cd) rather than a load, a subtraction and a store; the force is then
+// F = (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) - G, the same value as adding the spring
+// forces (x - y is x + (-y), and negation is exact). Per vertex, symplectic Euler:
+// v = (v + dt F / m) exp(-h dt / m), P += dt v, and G is cleared for the next step.
+//
+// Spring ends are stored as float offsets (4 i), so a position is one load with a scaled
+// index, without a shift per end.
 //
 // sweepChunk() moves one step's cursor over one chunk of springs and integrates the vertices
-// that chunk completes.
+// that chunk completes, in whole groups of four (the AVX-512 integration's width; the rest wait
+// for the next chunk), except at the end of the sweep.
 [[gnu::always_inline]] inline void sweepChunk(const Sweep& w, Cursor& c) {
   // Local restrict pointers: through the struct, every store would force the pointers to be
   // reloaded.
   float* __restrict X = w.x;
   float* __restrict V = w.v;
-  float* __restrict F = w.f;
+  float* __restrict G = w.f;
   const float* __restrict ext = w.ext;
   const float* __restrict rest = w.rest;
   const float* __restrict nrm = w.normal;
@@ -152,13 +159,13 @@ inline F4 overPositive(F4 value, F4 len) {
       const __m512 along = _mm512_mul_ps(kn16, _mm512_maskz_permute_ps(0xFFFF, dot, 0x00));
       const __m512 feedback = _mm512_add_ps(
           _mm512_add_ps(_mm512_loadu_ps(ext + j), _mm512_mul_ps(kr16, d)), _mm512_mul_ps(along, n));
-      const __m512 force = _mm512_add_ps(feedback, _mm512_loadu_ps(F + j));
+      const __m512 force = _mm512_sub_ps(feedback, _mm512_loadu_ps(G + j));
       const __m512 v = _mm512_mul_ps(
           _mm512_add_ps(_mm512_loadu_ps(V + j), _mm512_mul_ps(spread(dtm + i), force)),
           spread(decay + i));
       _mm512_storeu_ps(V + j, v);
       _mm512_storeu_ps(X + j, _mm512_add_ps(x, _mm512_mul_ps(dt16, v)));
-      _mm512_storeu_ps(F + j, _mm512_setzero_ps());
+      _mm512_storeu_ps(G + j, _mm512_setzero_ps());
     }
 #endif
     for (; i < to; ++i) {
@@ -166,16 +173,16 @@ inline F4 overPositive(F4 value, F4 len) {
       const F4 x = load4(X + j), n = load4(nrm + j);
       const F4 d = load4(rest + j) - x;
       const F4 feedback = (load4(ext + j) + kr * d) + splat(kn * dot3(n, d)) * n;
-      const F4 v = (load4(V + j) + splat(dtm[i]) * (feedback + load4(F + j))) * splat(decay[i]);
+      const F4 v = (load4(V + j) + splat(dtm[i]) * (feedback - load4(G + j))) * splat(decay[i]);
       store4(V + j, v);
       store4(X + j, x + dt * v);
-      store4(F + j, splat(0.0f));
+      store4(G + j, splat(0.0f));
     }
   };
-  uint32_t cur = c.cur;
+  uint32_t cur = c.cur;  // a float offset, like the spring ends
   F4 run = load4(c.run);
   const auto flush = [&]() __attribute__((always_inline)) {
-    store4(F + 4 * cur, load4(F + 4 * cur) + run);
+    store4(G + cur, load4(G + cur) - run);
   };
   const auto apply = [&](uint32_t i, uint32_t j, F4 cd) __attribute__((always_inline)) {
     if (i != cur) {
@@ -185,16 +192,63 @@ inline F4 overPositive(F4 value, F4 len) {
     } else {
       run = run + cd;
     }
-    store4(F + 4 * j, load4(F + 4 * j) - cd);
+    store4(G + j, load4(G + j) + cd);
   };
   const size_t end = std::min(c.s + kChunk, w.springs);
-  for (size_t s = c.s; s < end; s += kGroup) {
+#if defined(__AVX2__)
+  // Eight springs per round: two springs per 256-bit register (one per 128-bit half, each half
+  // doing the 4-float loop's operations), so one square root and one division serve eight
+  // springs. The divider's throughput per element doubles, and the transposes, subtractions
+  // and products halve; the same bits as four at a time.
+  for (size_t s = c.s; s < end; s += 8) {
     const uint32_t* a = A + s;
     const uint32_t* b = B + s;
-    const F4 d0 = load4(X + 4 * b[0]) - load4(X + 4 * a[0]);
-    const F4 d1 = load4(X + 4 * b[1]) - load4(X + 4 * a[1]);
-    const F4 d2 = load4(X + 4 * b[2]) - load4(X + 4 * a[2]);
-    const F4 d3 = load4(X + 4 * b[3]) - load4(X + 4 * a[3]);
+    const auto pair = [&](uint32_t lo, uint32_t hi) __attribute__((always_inline)) {
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(X + lo)),
+                                  _mm_loadu_ps(X + hi), 1);
+    };
+    // d0 = springs 0 | 4, d1 = 1 | 5, d2 = 2 | 6, d3 = 3 | 7.
+    const __m256 d0 = _mm256_sub_ps(pair(b[0], b[4]), pair(a[0], a[4]));
+    const __m256 d1 = _mm256_sub_ps(pair(b[1], b[5]), pair(a[1], a[5]));
+    const __m256 d2 = _mm256_sub_ps(pair(b[2], b[6]), pair(a[2], a[6]));
+    const __m256 d3 = _mm256_sub_ps(pair(b[3], b[7]), pair(a[3], a[7]));
+    const __m256 q0 = _mm256_mul_ps(d0, d0), q1 = _mm256_mul_ps(d1, d1);
+    const __m256 q2 = _mm256_mul_ps(d2, d2), q3 = _mm256_mul_ps(d3, d3);
+    // The 4x4 transpose in each half: dx^2, dy^2, dz^2 of springs 0-3 | 4-7.
+    const __m256 t0 = _mm256_unpacklo_ps(q0, q1), t1 = _mm256_unpacklo_ps(q2, q3);
+    const __m256 t2 = _mm256_unpackhi_ps(q0, q1), t3 = _mm256_unpackhi_ps(q2, q3);
+    const __m256 xx = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+    const __m256 yy = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+    const __m256 zz = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    const __m256 len = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(xx, yy), zz));
+    // overPositive() eight wide: c = 0 where |d| = 0, with no division by zero.
+    const __m256 ok = _mm256_cmp_ps(len, _mm256_setzero_ps(), _CMP_GT_OQ);
+    const __m256 den =
+        _mm256_or_ps(_mm256_and_ps(ok, len), _mm256_andnot_ps(ok, _mm256_set1_ps(1.0f)));
+    const __m256 stretch =
+        _mm256_mul_ps(_mm256_loadu_ps(K + s), _mm256_sub_ps(len, _mm256_loadu_ps(L0 + s)));
+    const __m256 cc = _mm256_and_ps(ok, _mm256_div_ps(stretch, den));
+    const __m256 cd0 = _mm256_mul_ps(_mm256_shuffle_ps(cc, cc, 0x00), d0);
+    const __m256 cd1 = _mm256_mul_ps(_mm256_shuffle_ps(cc, cc, 0x55), d1);
+    const __m256 cd2 = _mm256_mul_ps(_mm256_shuffle_ps(cc, cc, 0xAA), d2);
+    const __m256 cd3 = _mm256_mul_ps(_mm256_shuffle_ps(cc, cc, 0xFF), d3);
+    apply(a[0], b[0], F4{_mm256_castps256_ps128(cd0)});
+    apply(a[1], b[1], F4{_mm256_castps256_ps128(cd1)});
+    apply(a[2], b[2], F4{_mm256_castps256_ps128(cd2)});
+    apply(a[3], b[3], F4{_mm256_castps256_ps128(cd3)});
+    apply(a[4], b[4], F4{_mm256_extractf128_ps(cd0, 1)});
+    apply(a[5], b[5], F4{_mm256_extractf128_ps(cd1, 1)});
+    apply(a[6], b[6], F4{_mm256_extractf128_ps(cd2, 1)});
+    apply(a[7], b[7], F4{_mm256_extractf128_ps(cd3, 1)});
+  }
+#else
+  for (size_t s = c.s; s < end; s += 4) {
+    const uint32_t* a = A + s;
+    const uint32_t* b = B + s;
+    const F4 d0 = load4(X + b[0]) - load4(X + a[0]);
+    const F4 d1 = load4(X + b[1]) - load4(X + a[1]);
+    const F4 d2 = load4(X + b[2]) - load4(X + a[2]);
+    const F4 d3 = load4(X + b[3]) - load4(X + a[3]);
     F4 q0 = d0 * d0, q1 = d1 * d1, q2 = d2 * d2, q3 = d3 * d3;
     transpose(q0, q1, q2, q3);  // q0 = the four dx^2, q1 = dy^2, q2 = dz^2
     // The same expression (and rounding) as length3(), so a spring at rest gives exactly 0.
@@ -205,15 +259,19 @@ inline F4 overPositive(F4 value, F4 len) {
     apply(a[2], b[2], lane<2>(cc) * d2);
     apply(a[3], b[3], lane<3>(cc) * d3);
   }
+#endif
   if (end < w.springs) {
-    const size_t ready = A[end];  // vertices below it are complete
+    const uint32_t ready = A[end];  // vertices below it (offset ready / 4) are complete
     if (cur < ready) {
       flush();
-      cur = uint32_t(ready);
+      cur = ready;
       run = splat(0.0f);
     }
-    integrate(c.done, ready);
-    c.done = std::max(c.done, ready);
+    const size_t whole = size_t(ready / 4) & ~size_t(3);
+    if (whole > c.done) {
+      integrate(c.done, whole);
+      c.done = whole;
+    }
     c.s = end;
   } else {
     if (w.springs) flush();

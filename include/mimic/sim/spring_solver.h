@@ -105,9 +105,13 @@ struct SpringState {
   bool operator==(const SpringState&) const = default;
 };
 
+// The most vertices a solver takes (its kernels address a vertex by a 32-bit float offset).
+constexpr size_t kMaxSolverVertices = size_t(1) << 30;
+
 class SpringSolver {
  public:
-  // Precondition: options.validate() is ok (checked by create()).
+  // Preconditions: options.validate() is ok and the model has at most kMaxSolverVertices
+  // vertices (both checked by create()).
   SpringSolver(SpringModel model, const SpringSolverOptions& options);
   static Expected<SpringSolver> create(SpringModel model, const SpringSolverOptions& options);
 
