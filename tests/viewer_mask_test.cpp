@@ -241,6 +241,78 @@ TEST(MaskOverlays, SurfaceAtUvIsExactAtSamplesAndBilinearBetween) {
   EXPECT_EQ(surfaceAtUv(*rest, p, {-5.0, -5.0}), p[rest->vertex(0, 0)]);
 }
 
+// The sprung-grid vertex that samples knot (a, b) exactly.
+uint32_t knotVertex(const MaskMesh& m, int a, int b) {
+  const auto at = [](const std::vector<double>& s, int k) {
+    return int(std::find(s.begin(), s.end(), double(k)) - s.begin());
+  };
+  const int c = at(m.uSamples, a), r = at(m.vSamples, b);
+  EXPECT_LT(c, m.columns);
+  EXPECT_LT(r, m.rows);
+  return m.vertex(c, r);
+}
+
+TEST(MaskPosedDisplay, HandlesAndPreviewLinesFollowTheDisplayedFace) {
+  const WrinkleMask& mask = referenceMask();
+  Expected<MaskMesh> rest = tessellateMask(mask);
+  ASSERT_TRUE(rest.ok());
+  const std::vector<glm::vec3>& p0 = rest->mesh.positions;
+  const ControlGrid& g = mask.grid;
+  // Control (i, j) is knot (i - 1, j - 1); the border ring takes its nearest knot.
+  EXPECT_EQ(controlPointUv(mask, 5, 9), glm::dvec2(4, 8));
+  EXPECT_EQ(controlPointUv(mask, 0, 0), glm::dvec2(0, 0));
+  EXPECT_EQ(controlPointUv(mask, g.nu - 1, g.nv - 1), glm::dvec2(g.patchesU(), g.patchesV()));
+  // At rest nothing moves; a translated face moves every handle and line by the translation.
+  EXPECT_EQ(poseDisplacementAt(*rest, p0, {3.3, 7.6}), glm::vec3(0.0f));
+  const glm::vec3 shift(3.0f, -2.0f, 5.0f);
+  std::vector<glm::vec3> moved = p0;
+  for (glm::vec3& p : moved) p += shift;
+  EXPECT_LT(glm::length(poseDisplacementAt(*rest, moved, {3.3, 7.6}) - shift), 1e-4f);
+  // A displacement that varies over the face: an inner control point is carried exactly as the
+  // vertex at its knot (the tessellation samples every knot), a border one as its nearest knot's.
+  std::vector<glm::vec3> posed = p0;
+  for (size_t v = 0; v < posed.size(); ++v)
+    posed[v] += glm::vec3(0.0f, 0.05f * float(v % 97), -0.03f * float(v % 13));
+  std::vector<ControlHandle> handles = {{7, 11, glm::vec3(g.at(7, 11))},
+                                        {0, 4, glm::vec3(g.at(0, 4))}};
+  poseHandles(mask, *rest, posed, handles);
+  const uint32_t inner = knotVertex(*rest, 6, 10), border = knotVertex(*rest, 0, 3);
+  EXPECT_LT(glm::length(handles[0].position - (glm::vec3(g.at(7, 11)) + posed[inner] - p0[inner])),
+            1e-4f);
+  EXPECT_LT(glm::length(handles[1].position - (glm::vec3(g.at(0, 4)) + posed[border] - p0[border])),
+            1e-4f);
+  // The preview lines: the mask's isolines at rest, shifted with the face.
+  const std::vector<std::vector<glm::vec3>> atRest = maskWrinkleLines(mask, *rest, p0);
+  const std::vector<std::vector<glm::vec3>> shifted = maskWrinkleLines(mask, *rest, moved);
+  ASSERT_EQ(atRest.size(), mask.wrinkles.size());
+  for (size_t w = 0; w < mask.wrinkles.size(); ++w) {
+    const std::vector<glm::dvec3> line = wrinklePolyline(mask, mask.wrinkles[w]);
+    ASSERT_EQ(atRest[w].size(), line.size());
+    for (size_t k = 0; k < line.size(); ++k) {
+      EXPECT_EQ(atRest[w][k], glm::vec3(line[k]));
+      EXPECT_LT(glm::length(shifted[w][k] - (glm::vec3(line[k]) + shift)), 1e-4f);
+    }
+  }
+  // The wrinkle's vertices are its isoline's knots: a line sample at a knot moves with the
+  // vertex there.
+  const Wrinkle& w0 = mask.wrinkles[0];
+  const std::vector<std::vector<glm::vec3>> bent = maskWrinkleLines(mask, *rest, posed);
+  const int a = w0.axis == IsoAxis::U ? w0.line : w0.from;
+  const int b = w0.axis == IsoAxis::U ? w0.from : w0.line;
+  const uint32_t v0 = knotVertex(*rest, a, b);
+  EXPECT_LT(glm::length(bent[0][0] - (atRest[0][0] + posed[v0] - p0[v0])), 1e-4f);
+  // A mesh of another size (a face being rebuilt) displaces nothing.
+  EXPECT_EQ(poseDisplacementAt(*rest, std::vector<glm::vec3>(5), {1.0, 1.0}), glm::vec3(0.0f));
+  // The shifted camera sees p - by where the camera saw p.
+  const Camera cam = frontCamera();
+  const glm::vec3 p(10.0f, -20.0f, 30.0f);
+  const std::optional<glm::vec3> seen = projectToPixel(cam, 800, 600, p);
+  const std::optional<glm::vec3> seenShifted =
+      projectToPixel(shiftedCamera(cam, -shift), 800, 600, p - shift);
+  ASSERT_TRUE(seen && seenShifted);
+  EXPECT_LT(glm::length(glm::vec2(*seen) - glm::vec2(*seenShifted)), 1e-3f);
+}
+
 TEST(MaskOverlays, ForceArrowsPointAlongTheForces) {
   Expected<MaskMesh> rest = tessellateMask(referenceMask());
   ASSERT_TRUE(rest.ok());
@@ -682,6 +754,50 @@ TEST_F(MaskEditorViewer, ADragSlidesAControlPointOverTheFace) {
   ASSERT_TRUE(run("undo\nundo\nframes 1").ok);
   EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
   ASSERT_TRUE(run("mask-edit off").ok);
+}
+
+TEST_F(MaskEditorViewer, OnAPosedFaceHandlesSitOnTheSkinAndDragWithIt) {
+  ASSERT_TRUE(run("overlay timings off\nslider jaw_open 1\nsettle\nframes 1").ok);
+  Expected<MaskMesh> rest = tessellateMask(referenceMask());
+  ASSERT_TRUE(rest.ok());
+  Expected<TriangleBvh> face = TriangleBvh::build(rest->mesh);
+  ASSERT_TRUE(face.ok());
+  const std::vector<glm::vec3>& shown = viewer().displayedMesh().positions;
+  ASSERT_EQ(shown.size(), rest->mesh.positions.size());
+  // The inner control point the open jaw carries farthest.
+  const ControlGrid& g = referenceMask().grid;
+  int bi = -1, bj = -1;
+  glm::vec3 carried(0.0f);
+  for (int j = 1; j + 1 < g.nv; ++j)
+    for (int i = 1; i + 1 < g.nu; ++i) {
+      const uint32_t v = knotVertex(*rest, i - 1, j - 1);
+      const glm::vec3 d = shown[v] - rest->mesh.positions[v];
+      if (glm::length(d) > glm::length(carried)) carried = d, bi = i, bj = j;
+    }
+  ASSERT_GT(glm::length(carried), 8.0f) << "the open jaw carries the chin's control points";
+  const glm::dvec3 start = g.at(bi, bj);
+  const glm::vec2 drawn = windowPixel(glm::vec3(start) + carried);
+  ASSERT_GT(glm::length(drawn - windowPixel(glm::vec3(start))), 20.0f)
+      << "the test needs the posed handle far (in pixels) from its rest place";
+  // The handle is picked where it is drawn, on the posed skin.
+  const std::string ij = std::to_string(bi) + " " + std::to_string(bj);
+  ASSERT_TRUE(run("mask-edit on\nselect-point " + ij + "\nclick " + at(drawn)).ok);
+  EXPECT_EQ(viewer().maskEditor().pointI, bi);
+  EXPECT_EQ(viewer().maskEditor().pointJ, bj);
+  // A real drag from it: the rest point glides over the rest face and the drawn handle (the
+  // rest point carried by the pose) ends under the cursor.
+  const double before = face->closestPoint(start).distance;
+  const glm::vec2 to = drawn + glm::vec2(10.0f, -12.0f);
+  ASSERT_TRUE(run("drag " + at(drawn) + " " + at(to) + "\nframes 1").ok);
+  const glm::dvec3 moved = viewer().document().mask().grid.at(bi, bj);
+  EXPECT_GT(glm::length(moved - start), 1.0);
+  EXPECT_NEAR(face->closestPoint(moved).distance, before, 1e-3)
+      << "the edit stays on the rest face";
+  const glm::vec2 landed = windowPixel(glm::vec3(moved) + carried);
+  EXPECT_NEAR(landed.x, to.x, 0.5);
+  EXPECT_NEAR(landed.y, to.y, 0.5);
+  ASSERT_TRUE(run("undo\nmask-edit off\nslider jaw_open 0\nsettle\nframes 1").ok);
+  EXPECT_EQ(serializeMask(viewer().document().mask()), original_);
 }
 
 TEST_F(MaskEditorViewer, ScriptEditsSaveAndReload) {

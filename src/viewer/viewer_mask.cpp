@@ -160,14 +160,47 @@ std::vector<ControlHandle> controlRegionAround(const WrinkleMask& mask, int i, i
   return handlesIn(mask, i - 2, i + 2, j - 2, j + 2);
 }
 
-std::vector<std::vector<glm::vec3>> maskWrinkleLines(const WrinkleMask& mask) {
+std::vector<std::vector<glm::vec3>> maskWrinkleLines(const WrinkleMask& mask, const MaskMesh& rest,
+                                                     const std::vector<glm::vec3>& positions) {
+  constexpr int kSamplesPerSegment = 8;  // wrinklePolyline's
   std::vector<std::vector<glm::vec3>> lines;
   for (const Wrinkle& w : mask.wrinkles) {
+    const std::vector<glm::dvec3> rest3 = wrinklePolyline(mask, w, kSamplesPerSegment);
     std::vector<glm::vec3> line;
-    for (const glm::dvec3& p : wrinklePolyline(mask, w)) line.push_back(glm::vec3(p));
+    for (size_t k = 0; k < rest3.size(); ++k) {
+      // isoline()'s k-th sample: evenly spaced from `from` to `to` along the run.
+      const double along = w.from + double(w.to - w.from) * double(k) / double(rest3.size() - 1);
+      const glm::dvec2 uv =
+          w.axis == IsoAxis::U ? glm::dvec2(w.line, along) : glm::dvec2(along, w.line);
+      line.push_back(glm::vec3(rest3[k]) + poseDisplacementAt(rest, positions, uv));
+    }
     lines.push_back(std::move(line));
   }
   return lines;
+}
+
+glm::dvec2 controlPointUv(const WrinkleMask& mask, int i, int j) {
+  const ControlGrid& g = mask.grid;
+  return {std::clamp(i - 1, 0, g.patchesU()), std::clamp(j - 1, 0, g.patchesV())};
+}
+
+glm::vec3 poseDisplacementAt(const MaskMesh& rest, const std::vector<glm::vec3>& positions,
+                             glm::dvec2 uv) {
+  if (positions.size() != rest.mesh.positions.size() || rest.columns < 2 || rest.rows < 2)
+    return glm::vec3(0.0f);
+  return surfaceAtUv(rest, positions, uv) - surfaceAtUv(rest, rest.mesh.positions, uv);
+}
+
+void poseHandles(const WrinkleMask& mask, const MaskMesh& rest,
+                 const std::vector<glm::vec3>& positions, std::vector<ControlHandle>& handles) {
+  for (ControlHandle& h : handles)
+    h.position += poseDisplacementAt(rest, positions, controlPointUv(mask, h.i, h.j));
+}
+
+Camera shiftedCamera(Camera camera, const glm::vec3& by) {
+  camera.eye += by;
+  camera.target += by;
+  return camera;
 }
 
 glm::vec3 surfaceAtUv(const MaskMesh& rest, const std::vector<glm::vec3>& positions,

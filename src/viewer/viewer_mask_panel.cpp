@@ -76,9 +76,15 @@ Camera Viewer::viewportCamera() const {
                           glm::length(camera_.target - box.center()));
 }
 
+glm::vec3 Viewer::poseDisplacementOfControl(int i, int j) const {
+  return poseDisplacementAt(rig_->restMesh(), mesh_.positions,
+                            controlPointUv(document_.mask(), i, j));
+}
+
 Status Viewer::dragControlPointTo(int i, int j, float x, float y) {
   if (Status st = selectControlPoint(i, j); !st) return st;
-  const Camera cam = viewportCamera();
+  // The handle is drawn where the pose carries it: drag the rest point in a camera shifted back.
+  const Camera cam = shiftedCamera(viewportCamera(), -poseDisplacementOfControl(i, j));
   const glm::dvec3 start = document_.mask().grid.at(i, j);
   const std::optional<glm::vec3> from =
       projectToPixel(cam, layout_.viewportWidth, layout_.viewportHeight, glm::vec3(start));
@@ -117,9 +123,11 @@ std::vector<ControlHandle> Viewer::visibleHandles() const {
     for (int j = 0; j < mask.grid.nv; ++j)
       for (int i = 0; i < mask.grid.nu; ++i)
         handles.push_back({i, j, glm::vec3(mask.grid.at(i, j))});
+  poseHandles(mask, rig_->restMesh(), mesh_.positions, handles);
   if (me.dragging)
     for (ControlHandle& h : handles)
-      if (h.i == me.pointI && h.j == me.pointJ) h.position = glm::vec3(me.dragPosition);
+      if (h.i == me.pointI && h.j == me.pointJ)
+        h.position = glm::vec3(me.dragPosition) + me.dragDisplacement;
   return handles;
 }
 
@@ -143,7 +151,7 @@ bool Viewer::handleMaskDrag(bool pressInside) {
   if (me.dragging) {
     if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
       const glm::vec2 origin(float(layout_.viewportX), float(layout_.viewportY));
-      const Camera cam = viewportCamera();
+      const Camera cam = shiftedCamera(viewportCamera(), -me.dragDisplacement);
       const TriangleBvh* surface = restSurface(me, rig_->restMesh());
       // A press that has not moved edits nothing (the surface under the handle is float).
       me.dragPosition =
@@ -171,10 +179,12 @@ bool Viewer::handleMaskDrag(bool pressInside) {
   me.dragging = true;
   me.dragStart = me.dragPosition = document_.mask().grid.at(pick.i, pick.j);
   me.dragPixel = mouse;
+  me.dragDisplacement = poseDisplacementOfControl(pick.i, pick.j);
   // The handle keeps its place relative to the cursor (a press within the pick radius).
   const glm::vec2 origin(float(layout_.viewportX), float(layout_.viewportY));
-  const std::optional<glm::vec3> handle = projectToPixel(
-      viewportCamera(), layout_.viewportWidth, layout_.viewportHeight, glm::vec3(me.dragStart));
+  const std::optional<glm::vec3> handle =
+      projectToPixel(viewportCamera(), layout_.viewportWidth, layout_.viewportHeight,
+                     glm::vec3(me.dragStart) + me.dragDisplacement);
   me.dragGrab = handle ? mouse - origin - glm::vec2(*handle) : glm::vec2(0.0f);
   const TriangleBvh* surface = restSurface(me, rig_->restMesh());
   me.dragOffset = surface ? surfaceOffset(rig_->restMesh().mesh, *surface, me.dragStart) : 0.0;
@@ -248,7 +258,8 @@ void Viewer::addMaskOverlays(RenderScene& scene) {
   if (me.dragging) {
     WrinkleMask preview = document_.mask();
     preview.grid.at(me.pointI, me.pointJ) = me.dragPosition;
-    const std::vector<std::vector<glm::vec3>> lines = maskWrinkleLines(preview);
+    const std::vector<std::vector<glm::vec3>> lines =
+        maskWrinkleLines(preview, rest, mesh_.positions);
     for (size_t w = 0; w < lines.size(); ++w)
       scene.lines.push_back({lines[w], glm::vec3(1.0f, 1.0f, 0.6f), 2.0f, false, true});
   }

@@ -222,7 +222,8 @@ class Viewer {
   void addMaskOverlays(RenderScene& scene);
   bool handleMaskDrag(bool pressInside);
   void syncMaskRig();
-  std::vector<ControlHandle> visibleHandles() const;
+  std::vector<ControlHandle> visibleHandles() const;  // where they are drawn (Posed display)
+  glm::vec3 poseDisplacementOfControl(int i, int j) const;
   void initFiles();
   void afterOpen();
   void afterSave(const std::filesystem::path& previousPath);

@@ -14,9 +14,9 @@
 // point parallel to the image plane.
 //
 // Dragging over the surface. A control point is dragged over the face the mask tessellates at
-// rest (MaskMesh::mesh): the control points live in rest space, the handles are drawn at them,
-// and the face a pose deforms is computed from them, so a rest-space point must be placed on
-// the rest-space surface (on a posed face the handles float where the rest face is). The
+// rest (MaskMesh::mesh): the control points live in rest space and the face a pose deforms is
+// computed from them, so a rest-space point must be placed on the rest-space surface (on a
+// posed face, see "Posed display" below). The
 // Cardinal surface interpolates its inner control points, so most sit on the face (offset 0),
 // but an edited or transferred mask (and the grid's border, which is not interpolated) may sit
 // off it: surfaceOffset() measures the signed distance along the surface normal when the drag
@@ -26,6 +26,17 @@
 // normal where the mesh has none), so the point glides without jumps at triangle edges. Where
 // the ray misses (past the silhouette) it falls back to dragInViewPlane() from the drag's start,
 // so the point stays under the cursor and is never lost.
+//
+// Posed display. The control points, the rest face and the isolines a drag previews live in
+// rest space, but the viewport shows the face as the pose (and the wrinkle bulges) carry it, so
+// each is drawn shifted by the displayed face's displacement from rest at its (u, v):
+// poseDisplacementAt(), bilinear over the sprung grid as surfaceAtUv() (zero where the two
+// meshes differ in size, as while a new face is being built). A control point's (u, v) is its
+// knot, controlPointUv(): control (i, j) is knot (i - 1, j - 1), clamped to the domain for the
+// border ring, which the surface does not interpolate. A drag on a posed face moves the rest
+// point over the rest surface shifted by the dragged point's displacement (dragOverSurface()
+// with the camera shifted the other way), so the drawn handle stays under the cursor and the
+// edit still lands in rest space.
 //
 // Control region. The Cardinal surface over knot segment k of an axis depends on control
 // indices k .. k + 3, and knot k is control index k + 1; controlRegion() lists the handles
@@ -105,8 +116,21 @@ SurfaceDrag dragOverSurface(const Camera& camera, int width, int height, const T
 std::vector<ControlHandle> controlRegionOfWrinkle(const WrinkleMask& mask, int wrinkle);
 std::vector<ControlHandle> controlRegionAround(const WrinkleMask& mask, int i, int j);
 
-// Every wrinkle's isoline on the mask surface (the cheap preview while a point is dragged).
-std::vector<std::vector<glm::vec3>> maskWrinkleLines(const WrinkleMask& mask);
+// Every wrinkle's isoline on the mask surface (the cheap preview while a point is dragged),
+// each sample shifted by poseDisplacementAt() at its (u, v).
+std::vector<std::vector<glm::vec3>> maskWrinkleLines(const WrinkleMask& mask, const MaskMesh& rest,
+                                                     const std::vector<glm::vec3>& positions);
+
+// See "Posed display" above. Units: mm.
+glm::dvec2 controlPointUv(const WrinkleMask& mask, int i, int j);
+glm::vec3 poseDisplacementAt(const MaskMesh& rest, const std::vector<glm::vec3>& positions,
+                             glm::dvec2 uv);
+// The handles shifted by the displacement at their knots.
+void poseHandles(const WrinkleMask& mask, const MaskMesh& rest,
+                 const std::vector<glm::vec3>& positions, std::vector<ControlHandle>& handles);
+// The camera moved by `by` (eye and target): what it sees of p, the shifted camera sees of
+// p - by.
+Camera shiftedCamera(Camera camera, const glm::vec3& by);
 
 // The displayed position of the surface point with parameters uv: bilinear over the sprung
 // grid cell holding uv (clamped to the domain).
@@ -155,9 +179,10 @@ struct MaskEditorState {
   int pointI = -1, pointJ = -1;  // the selected control point, -1: none
   bool dragging = false;
   glm::dvec3 dragStart{0.0}, dragPosition{0.0};
-  glm::vec2 dragPixel{0.0f};  // window pixels
-  glm::vec2 dragGrab{0.0f};   // the press's pixel minus the handle's
-  double dragOffset = 0.0;    // the point's surfaceOffset() when the drag began
+  glm::vec2 dragPixel{0.0f};         // window pixels
+  glm::vec2 dragGrab{0.0f};          // the press's pixel minus the handle's
+  double dragOffset = 0.0;           // the point's surfaceOffset() when the drag began
+  glm::vec3 dragDisplacement{0.0f};  // the pose's displacement at the point (Posed display)
   // The rest face's BVH for dragging over it, built on the first drag after a mask revision.
   std::optional<TriangleBvh> surface;
   uint64_t surfaceRevision = ~uint64_t(0);
