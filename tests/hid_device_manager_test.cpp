@@ -157,6 +157,47 @@ TEST(HidDeviceManager, ReportsComeThroughTheIoThreadInOrderCoalescedAndMapped) {
   EXPECT_FALSE(rig.manager->descriptorFor("nope"));
 }
 
+TEST(HidDeviceManager, WithoutDecodingOnlyTheRawReportsAndTheDescriptorComeThrough) {
+  Rig rig;
+  DeviceManager::Options o;
+  o.decode = false;
+  rig.start(o);
+  const HidRecording rec = shuttle();
+  const DeviceInfo info = shuttleInfo("/dev/hidraw1");
+  const std::string key = deviceKey(info.identity, info.path);
+  rig.backend->plug(info, rec.descriptor);
+  rig.poll();
+  ASSERT_EQ(rig.manager->openDevices().size(), 1u);
+  EXPECT_EQ(rig.said("opened /dev/hidraw1 (ShuttleXpress)"), 1u) << "no profile is chosen";
+  for (size_t i = 0; i < 5; ++i) rig.backend->send(info.path, rec.events[i].bytes);
+  rig.backend->send(info.path, {0, 0, 0, 0x20, 0});  // a button press: no command either
+  ASSERT_TRUE(rig.backend->waitIdle(info.path));
+  const ManagerFrame f = rig.poll();
+  const DeviceFrame* d = frameOf(f, key);
+  ASSERT_TRUE(d);
+  EXPECT_TRUE(d->events.empty());
+  EXPECT_TRUE(d->output.changes.empty());
+  EXPECT_TRUE(d->output.commands.empty());
+  EXPECT_FALSE(d->controls);
+  EXPECT_FALSE(rig.manager->mapperFor(key));
+  // Every report, in order, for the caller to decode; and the parsed descriptor to decode with.
+  ASSERT_EQ(rig.manager->lastRawReports().size(), 6u);
+  for (size_t i = 0; i < 5; ++i)
+    EXPECT_EQ(rig.manager->lastRawReports()[i].bytes, rec.events[i].bytes);
+  const ReportDescriptor* desc = rig.manager->descriptorFor(key);
+  ASSERT_TRUE(desc);
+  EXPECT_EQ(desc->bytes, rec.descriptor);
+  // Removal is still seen and said once (the I/O thread sees it on its own time).
+  rig.backend->unplug(info.path);
+  for (int i = 0; i < 500 && !rig.said("removed "); ++i) {
+    rig.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  for (int i = 0; i < 3; ++i) rig.poll();
+  EXPECT_EQ(rig.said("removed /dev/hidraw1"), 1u);
+  EXPECT_TRUE(rig.manager->openDevices().empty());
+}
+
 TEST(HidDeviceManager, ADeviceThatVanishesMidReadIsClosedAndComesBackWithItsBindings) {
   Rig rig;
   rig.start();

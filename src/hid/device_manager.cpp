@@ -92,7 +92,8 @@ struct OpenDevice {
   std::atomic<uint64_t> dropped{0};
   uint64_t droppedSaid = 0;
   SpscQueue<QueuedReport> queue;
-  std::optional<DeviceSession> session;
+  ReportDescriptor descriptor;
+  std::optional<DeviceSession> session;  // none without Options::decode
   Clock::time_point start;
   explicit OpenDevice(size_t capacity) : queue(capacity) {}
 };
@@ -188,25 +189,29 @@ struct DeviceManager::Impl {
       rejected.insert(key);
       return;  // the handle closes here
     }
-    const Profile* profile = profiles.bestFor(info.identity);
-    Expected<DeviceSession> session =
-        DeviceSession::create(*desc, info.identity, profile ? *profile : Profile{});
-    if (!session) {
-      messages.push_back(session.error().message + " (device opened without its profile)");
-      profile = nullptr;
-      session = DeviceSession::create(*desc, info.identity, Profile{});
-    }
     retry.erase(key);
     auto d = std::make_unique<OpenDevice>(options.queueCapacity);
     d->info = info;
     d->info.canOpen = true;
     d->key = key;
     d->handle = std::move(opened.handle);
-    d->session.emplace(std::move(session).value());
+    d->descriptor = *desc;
+    std::string how;  // the profile, where this manager decodes
+    if (options.decode) {
+      const Profile* profile = profiles.bestFor(info.identity);
+      Expected<DeviceSession> session =
+          DeviceSession::create(*desc, info.identity, profile ? *profile : Profile{});
+      if (!session) {
+        messages.push_back(session.error().message + " (device opened without its profile)");
+        profile = nullptr;
+        session = DeviceSession::create(*desc, info.identity, Profile{});
+      }
+      d->session.emplace(std::move(session).value());
+      how = profile ? ", profile " + profile->name : std::string(", no profile");
+    }
     d->start = now();
     startReader(d.get());
-    messages.push_back("opened " + info.path + " (" + info.product + ", " +
-                       (profile ? "profile " + profile->name : std::string("no profile")) + ")");
+    messages.push_back("opened " + info.path + " (" + info.product + how + ")");
     open.push_back(std::move(d));
   }
 
@@ -291,15 +296,17 @@ ManagerFrame DeviceManager::poll(double frameSeconds) {
     const bool failed = d.failed;
     QueuedReport r;
     while (d.queue.pop(r)) {
-      d.session->report(r.bytes, r.microseconds);
+      if (d.session) d.session->report(r.bytes, r.microseconds);
       m.raw.push_back({d.key, r.microseconds, std::move(r.bytes)});
     }
     DeviceFrame df;
     df.key = d.key;
     df.name = d.info.product;
-    df.output = d.session->endFrame(frameSeconds);
-    df.events = d.session->frameEvents();
-    df.controls = &d.session->decoder().controls();
+    if (d.session) {
+      df.output = d.session->endFrame(frameSeconds);
+      df.events = d.session->frameEvents();
+      df.controls = &d.session->decoder().controls();
+    }
     m.reportDrops(d, df);
     if (failed) {
       m.close(d);
@@ -329,13 +336,13 @@ std::vector<DeviceInfo> DeviceManager::openDevices() const {
 
 Mapper* DeviceManager::mapperFor(const std::string& key) {
   for (auto& d : impl_->open)
-    if (d->key == key) return &d->session->mapper();
+    if (d->key == key) return d->session ? &d->session->mapper() : nullptr;
   return nullptr;
 }
 
 const ReportDescriptor* DeviceManager::descriptorFor(const std::string& key) const {
   for (const auto& d : impl_->open)
-    if (d->key == key) return &d->session->decoder().descriptor();
+    if (d->key == key) return &d->descriptor;
   return nullptr;
 }
 

@@ -67,6 +67,7 @@ Expected<RecordSummary> recordDevice(const RecordOptions& options) {
 
   DeviceManager::Options mo;
   mo.useHotplug = false;
+  mo.decode = false;  // the recording is the raw reports
   mo.backend = backend;
   mo.clock = options.clock;
   const std::string path = info->path;

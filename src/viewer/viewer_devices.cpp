@@ -61,6 +61,7 @@ Expected<std::unique_ptr<ViewerDevices>> ViewerDevices::create(const ViewerDevic
     hid::DeviceManager::Options mo;
     mo.profileFolders = lo.profileFolders;
     mo.backend = options.hidBackend;
+    mo.decode = false;  // LiveInput decodes and maps each report (with the document's values)
     Expected<std::unique_ptr<hid::DeviceManager>> m = hid::DeviceManager::create(mo);
     if (m) {
       d->manager_ = std::make_unique<Manager>();

@@ -29,7 +29,11 @@
 // poll() is called once per UI frame on the UI thread: it drains the queues, feeds each
 // device's DeviceSession (its profile chosen by identity from the profile folders; a device
 // with no profile is decoded but maps nothing, which is what learn mode needs) and returns
-// the frame's coalesced control events and mapped output per device, plus messages.
+// the frame's coalesced control events and mapped output per device, plus messages. With
+// Options::decode off the manager is the transport only: no session, no profile, no events or
+// mapped output, just each frame's raw reports (lastRawReports()) and each device's parsed
+// descriptor (descriptorFor()), for a caller that decodes and maps them itself (the viewer's
+// LiveInput, which feeds its mappers the document's values), so a report is decoded once.
 
 #include <chrono>
 #include <cstdint>
@@ -68,7 +72,7 @@ struct DeviceFrame {
   std::string name;
   std::vector<ControlEvent> events;                // this frame's, coalesced
   MapperOutput output;                             // empty when the device has no profile
-  const std::vector<Control>* controls = nullptr;  // valid until the next poll()
+  const std::vector<Control>* controls = nullptr;  // valid until the next poll(); null undecoded
   // Reports the I/O thread could not queue since the previous poll() (the queue was full:
   // the UI fell behind); also said in ManagerFrame::messages.
   uint64_t droppedReports = 0;
@@ -89,6 +93,8 @@ class DeviceManager {
     double rescanSeconds = 2.0;  // without hotplug
     size_t queueCapacity = 1024;
     bool useHotplug = true;
+    // false: the transport only (see the contract above).
+    bool decode = true;
     // Only devices this accepts are opened (all when empty), e.g. one identity for `record`.
     std::function<bool(const DeviceInfo&)> filter;
     // The OS calls (hid_backend.h); null: hidapiBackend(). Tests pass one of their own.
@@ -113,7 +119,7 @@ class DeviceManager {
   const std::vector<RawReport>& lastRawReports() const;
   bool hotplugActive() const;
   std::vector<DeviceInfo> openDevices() const;
-  Mapper* mapperFor(const std::string& key);
+  Mapper* mapperFor(const std::string& key);  // null for an unknown key or without decoding
   // The parsed report descriptor of an open device (its controls are DeviceFrame::controls),
   // or null for a key that is not open; valid until the next poll().
   const ReportDescriptor* descriptorFor(const std::string& key) const;
