@@ -52,36 +52,6 @@ const char* errorName(GLenum e) {
 
 }  // namespace
 
-Buffer makeBuffer() {
-  GLuint id = 0;
-  glGenBuffers(1, &id);
-  return Buffer(id);
-}
-
-VertexArray makeVertexArray() {
-  GLuint id = 0;
-  glGenVertexArrays(1, &id);
-  return VertexArray(id);
-}
-
-Texture makeTexture() {
-  GLuint id = 0;
-  glGenTextures(1, &id);
-  return Texture(id);
-}
-
-Framebuffer makeFramebuffer() {
-  GLuint id = 0;
-  glGenFramebuffers(1, &id);
-  return Framebuffer(id);
-}
-
-Renderbuffer makeRenderbuffer() {
-  GLuint id = 0;
-  glGenRenderbuffers(1, &id);
-  return Renderbuffer(id);
-}
-
 Program& Program::operator=(Program&& o) noexcept {
   if (this != &o) {
     if (id_) glDeleteProgram(id_);

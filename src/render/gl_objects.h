@@ -15,12 +15,18 @@
 
 namespace mimic::gl {
 
-// Owns one GL object name; `Delete` frees it (glDeleteBuffers and friends have one shape).
-template <void (*Delete)(GLsizei, const GLuint*)>
+// Owns one GL object name; `Gen` makes it and `Delete` frees it (glGenBuffers, glDeleteBuffers
+// and friends have one shape each).
+template <void (*Gen)(GLsizei, GLuint*), void (*Delete)(GLsizei, const GLuint*)>
 class Name {
  public:
   Name() = default;
   explicit Name(GLuint id) : id_(id) {}
+  static Name make() {
+    GLuint id = 0;
+    Gen(1, &id);
+    return Name(id);
+  }
   Name(Name&& o) noexcept : id_(std::exchange(o.id_, 0)) {}
   Name& operator=(Name&& o) noexcept {
     if (this != &o) {
@@ -44,6 +50,23 @@ class Name {
   GLuint id_ = 0;
 };
 
+// Functions, not the GL entry points themselves, so that they can be template arguments
+// whatever the GL headers declare them as.
+inline void genBuffers(GLsizei n, GLuint* ids) {
+  glGenBuffers(n, ids);
+}
+inline void genVertexArrays(GLsizei n, GLuint* ids) {
+  glGenVertexArrays(n, ids);
+}
+inline void genTextures(GLsizei n, GLuint* ids) {
+  glGenTextures(n, ids);
+}
+inline void genFramebuffers(GLsizei n, GLuint* ids) {
+  glGenFramebuffers(n, ids);
+}
+inline void genRenderbuffers(GLsizei n, GLuint* ids) {
+  glGenRenderbuffers(n, ids);
+}
 inline void deleteBuffers(GLsizei n, const GLuint* ids) {
   glDeleteBuffers(n, ids);
 }
@@ -60,17 +83,27 @@ inline void deleteRenderbuffers(GLsizei n, const GLuint* ids) {
   glDeleteRenderbuffers(n, ids);
 }
 
-using Buffer = Name<deleteBuffers>;
-using VertexArray = Name<deleteVertexArrays>;
-using Texture = Name<deleteTextures>;
-using Framebuffer = Name<deleteFramebuffers>;
-using Renderbuffer = Name<deleteRenderbuffers>;
+using Buffer = Name<genBuffers, deleteBuffers>;
+using VertexArray = Name<genVertexArrays, deleteVertexArrays>;
+using Texture = Name<genTextures, deleteTextures>;
+using Framebuffer = Name<genFramebuffers, deleteFramebuffers>;
+using Renderbuffer = Name<genRenderbuffers, deleteRenderbuffers>;
 
-Buffer makeBuffer();
-VertexArray makeVertexArray();
-Texture makeTexture();
-Framebuffer makeFramebuffer();
-Renderbuffer makeRenderbuffer();
+inline Buffer makeBuffer() {
+  return Buffer::make();
+}
+inline VertexArray makeVertexArray() {
+  return VertexArray::make();
+}
+inline Texture makeTexture() {
+  return Texture::make();
+}
+inline Framebuffer makeFramebuffer() {
+  return Framebuffer::make();
+}
+inline Renderbuffer makeRenderbuffer() {
+  return Renderbuffer::make();
+}
 
 // A linked program. Uniform locations are looked up by name (a few per frame: cheap enough).
 class Program {
