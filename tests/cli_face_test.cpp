@@ -45,7 +45,9 @@ TEST_F(CliFace, ExportFaceWritesTheTessellatedMaskInEveryFormat) {
     MeshReadOptions ro;
     Expected<TriMesh> back = readMesh(file, ro);
     ASSERT_TRUE(back.ok()) << ext << ": " << back.error().message;
-    EXPECT_EQ(back->triangleCount(), expected.mesh.triangleCount()) << ext;
+    // The skin and then the mouth's strip: a file is a closed surface.
+    EXPECT_EQ(back->triangleCount(), expected.mesh.triangleCount() + expected.mouthTriangles.size())
+        << ext;
     if (std::string(ext) != "stl") {  // STL stores triangle corners, not shared vertices
       EXPECT_EQ(back->vertexCount(), expected.mesh.vertexCount()) << ext;
     }

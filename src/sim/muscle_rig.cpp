@@ -25,8 +25,8 @@ double smoothstep(double a, double b, double x) {
 }
 
 // The mouth opening seen by the jaw: the lower lip's side of the slit (v below the mouth line)
-// and how far from the corners, as the share s of the lips that part (1 over the middle of the
-// mouth, 1/2 at the corners, 0 half the mouth's width beyond them).
+// and how far from the corners, as the share s of the lips that part (1 over the middle half
+// of the mouth, 1/2 at the corners, 0 a quarter of the mouth's width beyond them).
 struct JawMouth {
   double v = 0.0;        // the mouth line (the upper lip's edge)
   double centreU = 0.0;  // between the corners
