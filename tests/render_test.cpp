@@ -539,6 +539,43 @@ TEST_F(RenderTest, AFurrowReadsUnderTheDefaultKeyLight) {
   EXPECT_GT(lowerWall - upperWall, 40.0f) << "lower " << lowerWall << " upper " << upperWall;
 }
 
+TEST_F(RenderTest, AnInteriorSurfaceFillsAnOpeningWithItsOwnMaterial) {
+  // A slit cut out of a plane (like the mouth's strip out of the skin): without an interior
+  // the background shows through it; with the strip as the interior it is drawn, dark, on the
+  // plane's own vertices.
+  TriMesh plane = makePlane(40.0f, 40);
+  InteriorSurface slit;
+  std::vector<std::array<uint32_t, 3>> skin;
+  for (const auto& t : plane.triangles) {
+    const glm::vec3 c =
+        (plane.positions[t[0]] + plane.positions[t[1]] + plane.positions[t[2]]) / 3.0f;
+    (std::abs(c.x) < 10.0f && std::abs(c.y) < 2.0f ? slit.triangles : skin).push_back(t);
+  }
+  ASSERT_FALSE(slit.triangles.empty());
+  plane.triangles = skin;
+  RenderScene s = sphereScene();
+  s.mesh = &plane;
+  const RenderResult open = render(s);
+  const glm::ivec2 centre = pixelOf(s.camera, {0.0f, 0.0f, 0.0f});
+  const glm::ivec2 beside = pixelOf(s.camera, {0.0f, 8.0f, 0.0f});
+  EXPECT_TRUE(std::isinf(open.depth[open.pixel(centre.x, centre.y)]));
+  s.interior = &slit;
+  const RenderResult filled = render(s);
+  EXPECT_TRUE(std::isfinite(filled.depth[filled.pixel(centre.x, centre.y)]));
+  const float inside = luminance(filled.rgba, filled.pixel(centre.x, centre.y));
+  const float skinLum = luminance(filled.rgba, filled.pixel(beside.x, beside.y));
+  EXPECT_LT(inside, 0.4f * skinLum) << inside << " vs " << skinLum;
+  const size_t k = 4 * filled.pixel(centre.x, centre.y);
+  EXPECT_GT(filled.rgba[k], filled.rgba[k + 2]);  // the default interior is a dark red
+  // The skin around it is unchanged by the interior.
+  EXPECT_EQ(luminance(open.rgba, open.pixel(beside.x, beside.y)), skinLum);
+  // Indices past the mesh are refused, naming the interior.
+  slit.triangles.push_back({0, 1, uint32_t(plane.positions.size())});
+  const Status st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("interior"));
+}
+
 TEST_F(RenderTest, WorldSpaceLightsDoNotTurnWithTheCamera) {
   RenderScene s = sphereScene();
   s.lights.cameraRelative = false;

@@ -127,8 +127,8 @@ TEST(SkinQuality, EverySingleActionAtFullAmplitudeTurnsNoTriangleOver) {
 TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   // Amplitude 2 is twice the full contraction, past what a face does: a muscle may then bunch
   // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
-  // own blurred field) and over under 0.1 % of the skin (the worst, zygomatic major, folds 32
-  // of 46,508 triangles at the mouth corner). jaw_open is the known exception (docs/muscles.md):
+  // own blurred field) and over under 0.1 % of the skin (the worst, zygomatic major, folds 30
+  // of 46,432 triangles at the mouth corner). jaw_open is the known exception (docs/muscles.md):
   // 32 degrees of jaw fold the skin at the sides of the jaw and under the chin (278
   // triangles, JawOpenPartsTheLipsWithoutFolds); it is held under 1 % here.
   const TriMesh& rest = defaultRig().restMesh().mesh;

@@ -54,6 +54,7 @@ inline TriMesh tessellatedFace(const FaceTransform& t, int samplesPerPatch) {
   Expected<MaskMesh> m = tessellateMask(referenceMask(), o);
   if (!m) return {};
   TriMesh face = m->mesh;
+  face.triangles = skinAndMouthTriangles(*m);  // a scanned face has no mouth opening
   for (glm::vec3& p : face.positions) p = glm::vec3(t.apply(glm::dvec3(p)));
   face.normals.clear();
   face.uvs.clear();
