@@ -1,5 +1,6 @@
 #include "mimic/sim/muscle_rig.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -72,8 +73,9 @@ TEST(MuscleRig, LinearFieldsScaleWithAmplitudeAndClampAboveTheMaximum) {
 }
 
 TEST(MuscleRig, FieldsAreLocalAndFollowTheirZones) {
-  // Every field acts around its zone: blurred by kFieldSmoothing, so some of it spills over
-  // the zone's border (more for a small zone), but it stays centred on the zone.
+  // Every field acts around its zone (a linear muscle's swept toward its origin): blurred by
+  // kFieldSmoothing, so some of it spills over the zone's border (more for a small zone), but
+  // it stays centred on the zone.
   for (size_t a = 0; a < rig().actionCount(); ++a) {
     const ActionInfluence& inf = rig().influence(a);
     if (!inf.jaws.empty()) continue;
@@ -85,7 +87,7 @@ TEST(MuscleRig, FieldsAreLocalAndFollowTheirZones) {
     for (size_t k = 0; k < inf.vertices.size(); ++k) {
       const glm::dvec2 uv(face().mesh.uvs[inf.vertices[k]]);
       double w = 0.0;
-      for (const ForceField& f : rig().action(a).fields) w = std::max(w, zoneWeight(f.zone, uv));
+      for (const ForceField& f : rig().action(a).fields) w = std::max(w, fieldZoneWeight(f, uv));
       const double len = glm::length(inf.forces[k]);
       total += len;
       centroid += len * uv;
@@ -93,9 +95,15 @@ TEST(MuscleRig, FieldsAreLocalAndFollowTheirZones) {
     }
     EXPECT_GT(inside, 0.35 * total) << id;
     if (rig().action(a).fields.size() == 1) {
-      const MaskZone& z = rig().action(a).fields[0].zone;
+      // Distance (in zone radii) from the centroid to the zone's centre, or to the segment the
+      // centre is swept along.
+      const ForceField& f = rig().action(a).fields[0];
+      const MaskZone& z = f.zone;
+      const double sweep = f.type == ForceType::Linear ? f.param : 0.0;
       const glm::dvec2 q = (centroid / total - z.centre) / z.radii;
-      EXPECT_LT(glm::length(q), 0.6) << id;
+      const glm::dvec2 d = sweep * (f.origin - z.centre) / z.radii;
+      const double h = sweep > 0.0 ? std::clamp(glm::dot(q, d) / glm::dot(d, d), 0.0, 1.0) : 0.0;
+      EXPECT_LT(glm::length(q - h * d), 0.6) << id;
     }
   }
 }
@@ -136,15 +144,92 @@ TEST(MuscleRig, LinearSheetAndSphincterForcesLieInTheTangentPlane) {
 }
 
 // The linear muscle's force points from the node toward the origin (projected on the skin).
+// Behind the origin (the bone) the formula gives nothing; only the blur's tail of the pull just
+// ahead of it reaches there. For zygomatic major, whose pull falls linearly to zero at the
+// origin over the muscle's length L (55 mm), that tail is about sigma / (sqrt(2 pi) L), 4 % of
+// the peak for the 6 mm blur.
 TEST(MuscleRig, LinearMusclePullsTowardItsOrigin) {
   const size_t a = *rig().find("zygomatic_major_l");
   const ForceField& f = rig().action(a).fields[0];
   const glm::dvec3 o = referenceMask().surface().position(f.origin.x, f.origin.y);
+  const glm::dvec3 i = referenceMask().surface().position(f.insertion.x, f.insertion.y);
   const ActionInfluence& inf = rig().influence(a);
+  double peak = 0.0, behind = 0.0;
+  for (const glm::vec3& force : inf.forces) peak = std::max(peak, double(glm::length(force)));
   for (size_t k = 0; k < inf.vertices.size(); ++k) {
-    const glm::dvec3 p(face().mesh.positions[inf.vertices[k]]);
-    EXPECT_GT(glm::dot(glm::dvec3(inf.forces[k]), o - p), 0.0);
+    const glm::dvec3 p(face().mesh.positions[inf.vertices[k]]), force(inf.forces[k]);
+    if (glm::dot(p - o, i - o) > 0.0) {
+      EXPECT_GT(glm::dot(force, o - p), 0.0);
+    } else {
+      behind = std::max(behind, glm::length(force));
+    }
   }
+  EXPECT_LT(behind, 0.05 * peak);
+}
+
+// The line field (nasalis) contracts the skin uniformly toward its line: each node is drawn in
+// by the same fraction of its distance, full strength at the zone centre's distance. Checked on
+// the field as authored (no blur) against the distances computed here.
+TEST(MuscleRig, TheLineFieldPullsInProportionToTheDistanceFromTheLine) {
+  MuscleRigOptions raw;
+  raw.fieldSmoothing = 0.0;
+  const MuscleRig unblurred = *MuscleRig::create(face(), referenceMask(), raw);
+  const size_t a = *unblurred.find("nasalis_l");
+  const ForceField& f = unblurred.action(a).fields[0];
+  ASSERT_EQ(f.type, ForceType::Line);
+  const CardinalSurface surface = referenceMask().surface();
+  const glm::dvec3 o = surface.position(f.origin.x, f.origin.y);
+  const glm::dvec3 axis = glm::normalize(surface.position(f.insertion.x, f.insertion.y) - o);
+  const auto distance = [&](const glm::dvec3& p) {
+    return glm::length(p - o - glm::dot(p - o, axis) * axis);
+  };
+  const double reach = distance(surface.position(f.zone.centre.x, f.zone.centre.y));
+  EXPECT_GT(reach, 5.0);  // the zone lies on the side of the nose, off the line
+  std::vector<double> area(face().mesh.vertexCount(), 0.0);
+  for (const auto& t : face().mesh.triangles) {
+    const glm::dvec3 p0(face().mesh.positions[t[0]]), p1(face().mesh.positions[t[1]]),
+        p2(face().mesh.positions[t[2]]);
+    for (uint32_t v : t) area[v] += glm::length(glm::cross(p1 - p0, p2 - p0)) / 6.0;
+  }
+  const ActionInfluence& inf = unblurred.influence(a);
+  int checked = 0;
+  for (size_t k = 0; k < inf.vertices.size(); ++k) {
+    const uint32_t v = inf.vertices[k];
+    const double w = zoneWeight(f.zone, glm::dvec2(face().mesh.uvs[v]));
+    const double d = distance(glm::dvec3(face().mesh.positions[v]));
+    const double expected = f.strength * w * (d / reach) * area[v] / kFieldReferenceArea;
+    EXPECT_NEAR(glm::length(inf.forces[k]), expected, 1e-3 * f.strength) << v;
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+}
+
+// Zygomatic major's zone is swept to its origin: the pull falls linearly along the muscle, so
+// the skin is compressed evenly from the mouth corner to the zygoma, not just lateral of the
+// corner. Along the fibre the weight is 1 at the insertion, 0 at the origin, linear between.
+TEST(MuscleRig, ASweptLinearZoneFallsLinearlyFromTheInsertionToTheOrigin) {
+  const ForceField& f = referenceMask().findAction("zygomatic_major_l")->fields[0];
+  ASSERT_EQ(f.type, ForceType::Linear);
+  ASSERT_EQ(f.param, 1.0);
+  const glm::dvec2 c = f.zone.centre, o = f.origin;
+  for (const double t : {0.0, 0.2, 0.5, 0.8, 1.0})
+    EXPECT_NEAR(fieldZoneWeight(f, c + t * (o - c)), 1.0 - t, 1e-9) << t;
+  // Across the fibre (in zone radii) it falls off as the zone does from its centre, here at
+  // half the ramp: the zone's inner plateau, its smoothstep, nothing past its border.
+  const glm::dvec2 d = (o - c) / f.zone.radii;
+  const glm::dvec2 across = glm::dvec2(-d.y, d.x) / glm::length(d);
+  for (const double r : {0.1, 0.5, 0.8, 1.2}) {
+    const glm::dvec2 offset = r * across * f.zone.radii;
+    EXPECT_NEAR(fieldZoneWeight(f, c + 0.5 * (o - c) + offset),
+                0.5 * zoneWeight(f.zone, c + offset), 1e-9)
+        << r;
+  }
+  EXPECT_EQ(fieldZoneWeight(f, c + 0.5 * (o - c) + 1.2 * across * f.zone.radii), 0.0);
+  // With param 0 it is the zone's ellipse itself.
+  ForceField plain = f;
+  plain.param = 0.0;
+  for (const glm::dvec2 uv : {c, c + 0.3 * f.zone.radii, c + glm::dvec2(0.5 * f.zone.radii.x, 0.0)})
+    EXPECT_EQ(fieldZoneWeight(plain, uv), zoneWeight(plain.zone, uv));
 }
 
 TEST(MuscleRig, JawOpeningRotatesTheChinDownAndBack) {

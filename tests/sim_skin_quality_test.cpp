@@ -48,27 +48,9 @@ std::vector<glm::vec3> settledUnder(const std::string& expression) {
 
 TEST(SkinQuality, ExpressionPresetsTurnNoTriangleOver) {
   const TriMesh& rest = defaultRig().restMesh().mesh;
-  for (const char* e : {"neutral", "disgust", "surprise", "happiness_1", "scepticism", "really"})
+  for (const char* e :
+       {"neutral", "disgust", "surprise", "happiness_1", "happiness_2", "scepticism", "really"})
     EXPECT_EQ(turnedOver(rest, settledUnder(e)).size(), 0u) << e;
-}
-
-TEST(SkinQuality, TheBroadSmileFoldsOnlyAlongTheNasolabialLine) {
-  // happiness_2 pulls the mouth corners up and out with four muscles at once, and the cheek
-  // folds over the nasolabial line as a real one does, but more sharply than the grid can
-  // resolve: a few triangles there turn over (docs/muscles.md, known limits). Nowhere else.
-  const TriMesh& rest = defaultRig().restMesh().mesh;
-  const std::vector<size_t> turned = turnedOver(rest, settledUnder("happiness_2"));
-  size_t elsewhere = 0;
-  for (size_t f : turned) {
-    const auto& t = rest.triangles[f];
-    const glm::vec3 c = (rest.positions[t[0]] + rest.positions[t[1]] + rest.positions[t[2]]) / 3.0f;
-    // Beside the mouth corners, between the nose wing and the corner.
-    const bool nasolabial =
-        std::abs(c.x) > 15.0f && std::abs(c.x) < 40.0f && c.y < -35.0f && c.y > -75.0f;
-    if (!nasolabial) ++elsewhere;
-  }
-  EXPECT_EQ(elsewhere, 0u);
-  EXPECT_LT(turned.size(), rest.triangles.size() / 500);  // under 0.2 % of the skin
 }
 
 // Each action alone, settled at `amplitude`: the triangles it turns over. Only the subject's
@@ -105,11 +87,32 @@ TEST(SkinQuality, EverySingleActionAtFullAmplitudeTurnsNoTriangleOver) {
   for (const ActionFolds& f : folds) EXPECT_EQ(f.turned.size(), 0u) << f.id;
 }
 
+TEST(SkinQuality, ZygomaticMajorAndNasalisFoldNothingPastFullAmplitude) {
+  // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
+  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, nasalis 16 at 2 beside the
+  // stiff nasal dorsum; docs/muscles.md). Now the pull falls evenly along the whole muscle and
+  // toward the line, and nothing turns over up to the largest amplitude a user can set.
+  FaceRig& rig = defaultRig();
+  SettleOptions quick;
+  quick.speedTolerance = 0.2;
+  quick.frameTime = 1.0f / 30.0f;
+  for (const char* id : {"zygomatic_major_l", "nasalis_l"})
+    for (const double amplitude : {1.5, kMaxActionAmplitude}) {
+      std::vector<double> amps(rig.muscles().actionCount(), 0.0);
+      amps[*rig.muscles().find(id)] = amplitude;
+      rig.resetToRest();
+      ASSERT_TRUE(rig.setAmplitudes(amps).ok());
+      EXPECT_TRUE(rig.settle(quick).converged) << id;
+      EXPECT_EQ(turnedOver(rig.restMesh().mesh, rig.positions()).size(), 0u)
+          << id << " at " << amplitude;
+    }
+}
+
 TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   // Amplitude 2 is twice the full contraction, past what a face does: a muscle may then bunch
   // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
-  // own blurred field) and over under 0.1 % of the skin (the worst, zygomatic major, folds 32
-  // of 46,508 triangles at the mouth corner). jaw_open is the known exception (docs/muscles.md):
+  // own blurred field) and over under 0.1 % of the skin (the worst, mentalis, folds 26 of
+  // 46,508 triangles in the mentolabial groove). jaw_open is the known exception (docs/muscles.md):
   // 32 degrees of jaw on a mask with no mouth opening fold the skin under the chin (300
   // triangles); it is held under 1 % here so that it cannot get worse unnoticed.
   const TriMesh& rest = defaultRig().restMesh().mesh;

@@ -188,6 +188,9 @@ Status checkField(const ControlGrid& g, const ForceField& f, const std::string& 
     case ForceType::Lid:
       maxParam = 1.0;
       break;  // the lower lid's share
+    case ForceType::Linear:
+      maxParam = 1.0;
+      break;  // how far the zone is swept toward the origin
     default:
       maxParam = 1e3;
       break;  // unused

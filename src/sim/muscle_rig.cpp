@@ -31,9 +31,26 @@ double jawWeight(const MaskZone& z, glm::dvec2 uv) {
   return below * (1.0 - smoothstep(std::max(z.inner, 0.0), 1.0, lateral));
 }
 
+// A linear muscle's zone swept from its centre (at the insertion) toward the origin by the
+// fraction `sweep` of the way, with the weight along the sweep falling linearly toward 0 at the
+// origin: a muscle shortening uniformly moves each point of its length in proportion to its
+// distance from the bony origin, so the skin between insertion and origin is compressed evenly
+// along the whole muscle. A zone around the insertion alone stops the pull over its fall-off
+// (a few millimetres ahead of the insertion), and all the compression lands there.
+double sweptZoneWeight(const MaskZone& z, glm::dvec2 origin, double sweep, glm::dvec2 uv) {
+  if (sweep <= 0.0) return zoneWeight(z, uv);
+  const glm::dvec2 q = (uv - z.centre) / z.radii, d = sweep * (origin - z.centre) / z.radii;
+  const double dd = glm::dot(d, d);
+  const double h = dd > 0.0 ? std::clamp(glm::dot(q, d) / dd, 0.0, 1.0) : 0.0;
+  return (1.0 - h * sweep) * zoneWeight(z, z.centre + (q - h * d) * z.radii);
+}
+
 // Across a closed sphincter's slit, the fraction of the zone's short radius over which the pull
 // across the slit comes in (the lips' and the lids' height).
 constexpr double kSlitTaper = 0.35;
+
+// A line field's pull reaches full strength no nearer the line than this (mm).
+constexpr double kLineMinReach = 2.0;
 
 struct Node {
   glm::dvec3 p, n;
@@ -123,7 +140,7 @@ class FieldBuilder {
 
   // The force of a linear-in-amplitude field on one node at amplitude 1.
   glm::dvec3 force(const ForceField& f, const Node& x) const {
-    const double w = zoneWeight(f.zone, x.uv);
+    const double w = fieldZoneWeight(f, x.uv);
     if (w <= 0.0) return glm::dvec3(0.0);
     const glm::dvec3 o = at(f.origin);
     const double s = f.strength * w;
@@ -161,11 +178,9 @@ class FieldBuilder {
         return -s * g * direction(tangential(dv(x.uv), x.n));
       }
       case ForceType::Line: {
-        const glm::dvec3 i = at(f.insertion);
-        const glm::dvec3 axis = direction(i - o);
-        const glm::dvec3 q = o + glm::dot(x.p - o, axis) * axis;
-        const double dist = glm::length(q - x.p);
-        return s * std::min(1.0, dist / 2.0) * direction(tangential(q - x.p, x.n));
+        const glm::dvec3 q = closestOnLine(f, x.p);
+        const double pull = glm::length(q - x.p) / lineReach(f);
+        return s * pull * direction(tangential(q - x.p, x.n));
       }
       case ForceType::Pressure:
         return s * x.n;
@@ -173,6 +188,21 @@ class FieldBuilder {
         break;
     }
     return glm::dvec3(0.0);
+  }
+
+  // The point of the field's line (through origin and insertion) nearest p.
+  glm::dvec3 closestOnLine(const ForceField& f, const glm::dvec3& p) const {
+    const glm::dvec3 o = at(f.origin), axis = direction(at(f.insertion) - o);
+    return o + glm::dot(p - o, axis) * axis;
+  }
+
+  // A sheet contracting toward a line shortens uniformly: each point is drawn in by the same
+  // fraction of its distance from the line, full strength at the zone's centre's distance (at
+  // least 2 mm). A pull of the same strength at every distance converges all the skin of the
+  // zone onto a band beside the line, and folds it there.
+  double lineReach(const ForceField& f) const {
+    const glm::dvec3 c = at(f.zone.centre);
+    return std::max(kLineMinReach, glm::length(closestOnLine(f, c) - c));
   }
 
   // A ring of muscle around a closed slit (the mouth, the eye) contracting toward its centre.
@@ -348,6 +378,12 @@ Expected<std::vector<double>> MuscleRig::expressionAmplitudes(const std::string&
   std::string known;
   for (const Expression& e : expressions_) known += (known.empty() ? "" : ", ") + e.id;
   return Error{"unknown expression '" + id + "' (known: " + known + ")"};
+}
+
+double fieldZoneWeight(const ForceField& field, glm::dvec2 uv) {
+  if (field.type == ForceType::Linear)
+    return sweptZoneWeight(field.zone, field.origin, field.param, uv);
+  return zoneWeight(field.zone, uv);
 }
 
 std::vector<float> skinStiffnessScale(const MaskMesh& rest, const WrinkleMask& mask) {

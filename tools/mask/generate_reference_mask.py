@@ -292,7 +292,8 @@ POINTS = {
 #   origin, insertion: chart points (s, y); zone: centre (s, y), radii (mm across, mm up),
 #   inner fraction of full weight; strength: peak force per node (g mm / s^2), or for the jaw
 #   the stiffness (g / s^2) that drives the skin toward the rotated jaw (equal to the skin's
-#   rest feedback, the rest position then moves with the bone); param: type-specific.
+#   rest feedback, the rest position then moves with the bone); param: type-specific (for a
+#   linear muscle, how far its zone is swept from the insertion toward the origin, 0 to 1).
 
 ACTIONS = [
     # id, muscle, side, FACS, type, origin, insertion, zone centre, zone radii, inner,
@@ -307,8 +308,11 @@ ACTIONS = [
      (32, 0), (34, 28), 0.0, 260.0, 0.0),
     ("orbicularis_oculi_palpebral", "orbicularis_oculi", "AU7", "lid", (32, 0), (32, 0),
      (32, 0), (17, 12), 0.25, 160.0, 0.3),
-    # The skin beside the nasal bridge bunches toward a line on its own side of the nose.
-    ("nasalis", "nasalis", "AU39", "line", (6, -8), (6, -40), (12, -27), (9, 14), 0.3, 150.0,
+    # The skin beside the nasal bridge bunches toward a line on its own side of the nose. The
+    # zone is centred on the side of the nose, lateral of the stiff dorsum (the nose's skin zone
+    # reaches 9 mm from the midline): centred at 12 mm it pressed the soft skin against the
+    # stiff and folded it at their boundary (16 triangles at amplitude 2).
+    ("nasalis", "nasalis", "AU39", "line", (6, -8), (6, -40), (15, -27), (9, 14), 0.3, 150.0,
      0.0),
     ("levator_labii_alaeque", "levator_labii_alaeque", "AU9", "linear", (9, 4), (18, -46),
      (16, -43), (9, 11), 0.3, 200.0, 0.0),
@@ -316,8 +320,13 @@ ACTIONS = [
      (11, 8), 0.3, 200.0, 0.0),
     ("zygomatic_minor", "zygomatic_minor", "AU11", "linear", (50, -20), (20, -58), (21, -57),
      (10, 8), 0.3, 200.0, 0.0),
+    # Zygomatic major's zone is swept along the whole muscle to its origin (param 1, the pull
+    # falling linearly from the insertion to the zygoma): around the insertion alone, its
+    # fall-off compressed the few millimetres of skin just lateral of the mouth corner and folded
+    # them from amplitude 1.2. Over the whole muscle more skin is pulled, so the strength that
+    # moves the corner as far at amplitude 1 is 227 instead of 260.
     ("zygomatic_major", "zygomatic_major", "AU12", "linear", (72, -26), (27, -65), (27, -65),
-     (14, 11), 0.3, 260.0, 0.0),
+     (14, 11), 0.3, 227.0, 1.0),
     ("levator_anguli_oris", "levator_anguli_oris", "AU13", "linear", (30, -36), (27, -63),
      (27, -64), (10, 9), 0.3, 220.0, 0.0),
 ]

@@ -16,7 +16,8 @@
 // The eight field types (formulas in docs/muscles.md; P rest position, n rest normal, T the
 // projection onto the tangent plane, w the zone weight, rho the zone's elliptic radius, s the
 // strength, O/I the origin/insertion on the surface):
-//   linear     F = s w max(0, cos(P-O, I-O)) T(O-P)/|T(O-P)|        vector muscle (Waters)
+//   linear     F = s w max(0, cos(P-O, I-O)) T(O-P)/|T(O-P)|        vector muscle (Waters);
+//              w the zone swept toward the origin by `param` of the way (fieldZoneWeight)
 //   sheet      F = s w t T(O-I)/|T(O-I)|, t = clamp((P-O).(I-O)/|I-O|^2, 0, 1)   parallel fibres
 //   sphincter  F = s w C,  C = (d_u + tau d_v) / R,  d = T(O-P)     ring around a closed slit
 //              (d_u along the slit, d_v across it, tau 0 at the slit and 1 from 0.35 of the
@@ -25,7 +26,8 @@
 //              normal at the ring's centre)
 //   jaw        F = s w_band (R(axis, amp*param deg)(P-Q) + Q - P)   rotation about the TMJ axis
 //   lid        F = -s w g(v) t_v                                    lids close over the eye
-//   line       F = s w min(1, dist/2mm) T(L(P)-P)/|T(L(P)-P)|      contraction toward a line
+//   line       F = s w (dist/D) T(L(P)-P)/|T(L(P)-P)|              contraction toward a line
+//              (uniform: D the zone centre's distance from the line, at least 2 mm)
 //   pressure   F = s w n                                            bulging muscle belly
 // Amplitudes are clamped to [0, kMaxActionAmplitude]; all fields except the jaw are linear in
 // their amplitude.
@@ -100,6 +102,12 @@ class MuscleRig {
   std::vector<Expression> expressions_;
   size_t vertexCount_ = 0;
 };
+
+// The zone weight w a field's formula uses at (u, v), in [0, 1]: the zone's ellipse, except for a
+// linear muscle with param p > 0, whose zone is swept from its centre toward the origin by p of
+// the way, the weight along the sweep falling linearly from 1 at the centre toward 0 at the
+// origin (a uniformly shortening muscle, docs/muscles.md).
+double fieldZoneWeight(const ForceField& field, glm::dvec2 uv);
 
 // Per-vertex multipliers of the spring stiffness from the mask's skin zones
 // (1 + sum_z w_z (k_z - 1), clamped to [0.01, 100]); all ones for a mask without zones.
