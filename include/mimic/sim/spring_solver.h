@@ -127,7 +127,8 @@ class SpringSolver {
   // and resumed from a checkpoint. Summation order, per vertex: the rest feedback
   // (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) plus the spring forces, which are summed in the
   // order of the springs sorted by their smaller end (a vertex's own springs as the smaller
-  // end first added together, then to the sum so far).
+  // end first added together, then to the sum so far); the kernels accumulate the sum negated
+  // and subtract it, which is the same value up to the sign of a zero.
   void step(float dt);
   // `count` steps of dt: the same bits as calling step(dt) `count` times, but up to four steps
   // share one pass over memory (each follows the one before a few hundred springs behind, on
