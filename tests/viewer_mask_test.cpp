@@ -764,21 +764,24 @@ TEST_F(MaskEditorViewer, OnAPosedFaceHandlesSitOnTheSkinAndDragWithIt) {
   ASSERT_TRUE(face.ok());
   const std::vector<glm::vec3>& shown = viewer().displayedMesh().positions;
   ASSERT_EQ(shown.size(), rest->mesh.positions.size());
-  // The inner control point the open jaw carries farthest.
+  // The inner control point the open jaw carries farthest on screen.
   const ControlGrid& g = referenceMask().grid;
   int bi = -1, bj = -1;
   glm::vec3 carried(0.0f);
+  float farthest = 0.0f;
   for (int j = 1; j + 1 < g.nv; ++j)
     for (int i = 1; i + 1 < g.nu; ++i) {
       const uint32_t v = knotVertex(*rest, i - 1, j - 1);
       const glm::vec3 d = shown[v] - rest->mesh.positions[v];
-      if (glm::length(d) > glm::length(carried)) carried = d, bi = i, bj = j;
+      const glm::vec3 at(g.at(i, j));
+      const float pixels = glm::length(windowPixel(at + d) - windowPixel(at));
+      if (pixels > farthest) farthest = pixels, carried = d, bi = i, bj = j;
     }
   ASSERT_GT(glm::length(carried), 8.0f) << "the open jaw carries the chin's control points";
+  ASSERT_GT(farthest, 20.0f) << "the test needs the posed handle far (in pixels) from its rest "
+                                "place";
   const glm::dvec3 start = g.at(bi, bj);
   const glm::vec2 drawn = windowPixel(glm::vec3(start) + carried);
-  ASSERT_GT(glm::length(drawn - windowPixel(glm::vec3(start))), 20.0f)
-      << "the test needs the posed handle far (in pixels) from its rest place";
   // The handle is picked where it is drawn, on the posed skin.
   const std::string ij = std::to_string(bi) + " " + std::to_string(bj);
   ASSERT_TRUE(run("mask-edit on\nselect-point " + ij + "\nclick " + at(drawn)).ok);
