@@ -4,6 +4,8 @@
 // the tests read Mimic's files without Mimic's own code.
 #include <sys/wait.h>
 
+#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -146,6 +148,28 @@ inline std::vector<glm::vec3> frameNormals(const tinygltf::Model& m, int t) {
   if (d.size() != base.size()) return {};
   for (size_t i = 0; i < base.size(); ++i) base[i] += d[i];
   return base;
+}
+
+// A primitive's triangles (TRIANGLES mode, unsigned byte/short/int indices), read from the
+// bytes as the specification lays them out. Empty on any inconsistency.
+inline std::vector<std::array<uint32_t, 3>> decodeTriangles(const tinygltf::Model& m,
+                                                            const tinygltf::Primitive& p) {
+  if (p.indices < 0 || (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES)) return {};
+  const tinygltf::Accessor& a = m.accessors.at(size_t(p.indices));
+  const size_t size = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT     ? 4
+                      : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                      : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
+                                                                                  : 0;
+  if (size == 0 || a.count % 3 != 0 || a.type != TINYGLTF_TYPE_SCALAR) return {};
+  const unsigned char* bytes = viewBytes(m, a.bufferView, a.byteOffset, a.count * size);
+  if (!bytes) return {};
+  std::vector<std::array<uint32_t, 3>> out(a.count / 3);
+  for (size_t i = 0; i < a.count; ++i) {
+    uint32_t v = 0;
+    std::memcpy(&v, bytes + i * size, size);  // little-endian, as glTF is
+    out[i / 3][i % 3] = v;
+  }
+  return out;
 }
 
 }  // namespace mimic::gltf_test

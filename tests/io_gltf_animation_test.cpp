@@ -162,6 +162,49 @@ TEST_F(GltfAnimation, RoundTripsEveryFrameExactlyWithZeroTolerance) {
   }
 }
 
+TEST_F(GltfAnimation, PartsArePrimitivesSharingTheVerticesAndTheMorphTargets) {
+  // The grid's last row of quads as a second part (the mouth's interior of a face): its
+  // vertices move in the frames, so the targets must move it as they move the rest.
+  const int w = 12, h = 6;
+  const TriMesh rest = grid(w, h);
+  std::vector<TestFrame> frames;
+  for (int f = 1; f <= 3; ++f) frames.push_back(bumped(rest, w, h, f));
+  GltfAnimationOptions o;
+  o.positionTolerance = 0.0;
+  const size_t second = size_t(2 * (w - 1));
+  o.parts = {{rest.triangleCount() - second, {"skin", {0.8f, 0.62f, 0.54f}, 0.5f, 0.0f}},
+             {second, {"mouth_interior", {0.2f, 0.06f, 0.06f}, 0.9f, 0.0f}}};
+  ASSERT_TRUE(writeFrames(rest, frames, o, path("parts.glb")).ok());
+  expectValid(path("parts.glb"));
+  tinygltf::Model m;
+  std::string err;
+  ASSERT_TRUE(loadModel(path("parts.glb"), &m, &err)) << err;
+  const auto& prims = m.meshes.at(0).primitives;
+  ASSERT_EQ(prims.size(), 2u);
+  EXPECT_EQ(prims[0].attributes, prims[1].attributes);
+  ASSERT_EQ(prims[1].targets.size(), 3u);
+  EXPECT_EQ(prims[0].targets, prims[1].targets);  // the same accessors: one animation for both
+  EXPECT_EQ(m.materials.at(size_t(prims[1].material)).name, "mouth_interior");
+  const auto mouth = decodeTriangles(m, prims[1]);
+  const std::vector<std::array<uint32_t, 3>> last(rest.triangles.end() - long(second),
+                                                  rest.triangles.end());
+  EXPECT_EQ(mouth, last);
+  EXPECT_EQ(decodeTriangles(m, prims[0]).size(), rest.triangleCount() - second);
+  // The second part's vertices follow every frame.
+  for (int t = 0; t < 3; ++t) {
+    const std::vector<glm::vec3> at = framePositionsMm(m, t);
+    ASSERT_EQ(at.size(), rest.vertexCount());
+    for (const auto& tri : mouth)
+      for (uint32_t v : tri)
+        EXPECT_NEAR(glm::length(at[v] - frames[size_t(t)].positions[v]), 0.0f, 1e-4f);
+  }
+  // Parts must cover the triangles.
+  o.parts[0].triangleCount += 1;
+  Expected<GltfAnimationWriter> bad = GltfAnimationWriter::create(rest, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.error().message, HasSubstr("parts"));
+}
+
 TEST_F(GltfAnimation, TimesAreFramesOverFpsAndWeightsSelectOneTargetPerKey) {
   const TriMesh rest = grid(8, 8);
   std::vector<TestFrame> frames;

@@ -22,6 +22,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "gltf_test_support.h"
 #include "mimic/util/atomic_file.h"
 // Internal reader stages, to prove the cross-check against OpenMesh is live.
 #include "../src/io/mesh_io_detail.h"
@@ -369,6 +370,167 @@ TEST(MeshWrite, GltfHasTheStructureTheSpecificationRequires) {
               StartsWith("data:application/octet-stream;base64,"));
 }
 
+// The sRGB transfer function (IEC 61966-2-1), for the materials' linear colours.
+double linearFromSrgb(double c) {
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+std::vector<MeshPart> twoParts(size_t triangles, size_t second) {
+  return {{triangles - second, {"skin", {0.80f, 0.62f, 0.54f}, 0.5f, 0.0f}},
+          {second, {"mouth_interior", {0.20f, 0.06f, 0.06f}, 0.9f, 0.0f}}};
+}
+
+TEST(MeshWrite, PartsAreGltfPrimitivesWithTheirMaterialsOnTheSameVertices) {
+  TempDir dir;
+  const TriMesh m = makeEllipsoid(5, 7, true);
+  MeshWriteOptions wo;
+  wo.parts = twoParts(m.triangleCount(), 9);
+  for (const char* name : {"f.gltf", "f.glb"}) {
+    ASSERT_TRUE(writeMesh(dir.file(name), m, wo).ok()) << name;
+    tinygltf::Model model;
+    std::string err;
+    ASSERT_TRUE(gltf_test::loadModel(dir.file(name), &model, &err)) << err;
+    ASSERT_EQ(model.meshes.size(), 1u);
+    const auto& prims = model.meshes[0].primitives;
+    ASSERT_EQ(prims.size(), 2u) << name;
+    // One set of vertices: both primitives name the same accessors.
+    EXPECT_EQ(prims[0].attributes, prims[1].attributes);
+    // Each primitive holds its run of the triangles, in order.
+    const auto skin = gltf_test::decodeTriangles(model, prims[0]);
+    const auto mouth = gltf_test::decodeTriangles(model, prims[1]);
+    const std::vector<std::array<uint32_t, 3>> first(m.triangles.begin(), m.triangles.end() - 9);
+    const std::vector<std::array<uint32_t, 3>> last(m.triangles.end() - 9, m.triangles.end());
+    EXPECT_EQ(skin, first);
+    EXPECT_EQ(mouth, last);
+    for (size_t p = 0; p < 2; ++p) {
+      ASSERT_GE(prims[p].material, 0);
+      const tinygltf::Material& mat = model.materials.at(size_t(prims[p].material));
+      const MeshMaterial& want = wo.parts[p].material;
+      EXPECT_EQ(mat.name, want.name);
+      EXPECT_TRUE(mat.doubleSided);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(mat.pbrMetallicRoughness.baseColorFactor[size_t(c)],
+                    linearFromSrgb(want.baseColor[c]), 1e-6);
+      EXPECT_NEAR(mat.pbrMetallicRoughness.roughnessFactor, want.roughness, 1e-6);
+      EXPECT_EQ(mat.pbrMetallicRoughness.metallicFactor, 0.0);
+    }
+    // Mimic's reader joins the shared vertices: the mesh that was written.
+    Expected<TriMesh> back = readMesh(dir.file(name));
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EQ(back->vertexCount(), m.vertexCount());
+    EXPECT_EQ(back->triangles, m.triangles);
+    for (size_t i = 0; i < m.positions.size(); ++i)
+      EXPECT_NEAR(glm::length(back->positions[i] - m.positions[i]), 0.0f, 1e-4f);
+    const gltf_test::ValidatorRun r = gltf_test::runValidator(dir.file(name));
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("\"numErrors\":0")) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("\"numWarnings\":0")) << r.output;
+  }
+  // An empty part has no primitive (glTF has no empty accessors).
+  wo.parts = twoParts(m.triangleCount(), 0);
+  ASSERT_TRUE(writeMesh(dir.file("one.gltf"), m, wo).ok());
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir.file("one.gltf")));
+  EXPECT_EQ(j["meshes"][0]["primitives"].size(), 1u);
+  EXPECT_EQ(j["materials"].size(), 1u);
+  EXPECT_EQ(j["materials"][0]["name"], "skin");
+}
+
+TEST(MeshReadKnown, GltfPrimitivesJoinOnlyWhenTheyShareEveryAttribute) {
+  // Two primitives over the same POSITION accessor but only one with NORMAL are two vertex
+  // sets; the same mesh under two nodes is two instances.
+  TempDir dir;
+  const TriMesh m = makeEllipsoid(4, 5, false);
+  MeshWriteOptions wo;
+  wo.parts = twoParts(m.triangleCount(), 4);
+  ASSERT_TRUE(writeMesh(dir.file("f.gltf"), m, wo).ok());
+  nlohmann::json j = nlohmann::json::parse(slurp(dir.file("f.gltf")));
+  j["meshes"][0]["primitives"][1]["attributes"].erase("NORMAL");
+  writeBytes(dir.file("split.gltf"), j.dump());
+  Expected<TriMesh> split = readMesh(dir.file("split.gltf"));
+  ASSERT_TRUE(split.ok()) << split.error().message;
+  EXPECT_EQ(split->vertexCount(), 2 * m.vertexCount());
+  EXPECT_EQ(split->triangleCount(), m.triangleCount());
+  j = nlohmann::json::parse(slurp(dir.file("f.gltf")));
+  j["nodes"].push_back({{"mesh", 0}, {"translation", {0.5, 0.0, 0.0}}});
+  j["scenes"][0]["nodes"].push_back(1);
+  writeBytes(dir.file("two.gltf"), j.dump());
+  Expected<TriMesh> two = readMesh(dir.file("two.gltf"));
+  ASSERT_TRUE(two.ok()) << two.error().message;
+  EXPECT_EQ(two->vertexCount(), 2 * m.vertexCount());
+  EXPECT_EQ(two->triangleCount(), 2 * m.triangleCount());
+}
+
+TEST(MeshWrite, PartsAreObjGroupsWithMaterialNames) {
+  TempDir dir;
+  const TriMesh m = makeEllipsoid(5, 7, true);
+  MeshWriteOptions wo;
+  wo.parts = twoParts(m.triangleCount(), 9);
+  ASSERT_TRUE(writeMesh(dir.file("f.obj"), m, wo).ok());
+  // Each group line pair comes right before its part's first face.
+  const std::string text = slurp(dir.file("f.obj"));
+  std::vector<std::string> lines;
+  for (size_t pos = 0; pos < text.size();) {
+    const size_t end = std::min(text.find('\n', pos), text.size());
+    lines.push_back(text.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  size_t faces = 0;
+  std::vector<std::pair<size_t, std::string>> groups;  // (faces before it, name)
+  for (size_t i = 0; i < lines.size(); ++i) {
+    if (lines[i].rfind("f ", 0) == 0) ++faces;
+    if (lines[i].rfind("g ", 0) == 0) {
+      groups.push_back({faces, lines[i].substr(2)});
+      ASSERT_LT(i + 1, lines.size());
+      EXPECT_EQ(lines[i + 1], "usemtl " + lines[i].substr(2));
+    }
+  }
+  EXPECT_EQ(faces, m.triangleCount());
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0], std::make_pair(size_t(0), std::string("skin")));
+  EXPECT_EQ(groups[1], std::make_pair(m.triangleCount() - 9, std::string("mouth_interior")));
+  Expected<TriMesh> back = readMesh(dir.file("f.obj"));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->triangles, m.triangles);
+  // Formats without materials write the same triangles, parts or not.
+  for (const char* ext : {"x.ply", "x.off", "x.stl"}) {
+    MeshWriteOptions plain;
+    Expected<std::string> a = writeMeshToBytes(m, *meshFormatFromPath(ext), "x", wo);
+    Expected<std::string> b = writeMeshToBytes(m, *meshFormatFromPath(ext), "x", plain);
+    ASSERT_TRUE(a.ok() && b.ok()) << ext;
+    EXPECT_EQ(*a, *b) << ext;
+  }
+}
+
+TEST(MeshWrite, BadPartsAreRefusedNamingThePart) {
+  TempDir dir;
+  const TriMesh m = makeEllipsoid(4, 5, false);
+  auto refused = [&](std::vector<MeshPart> parts, const std::string& problem) {
+    MeshWriteOptions wo;
+    wo.parts = std::move(parts);
+    for (const char* name : {"p.glb", "p.obj", "p.ply"}) {
+      const Status st = writeMesh(dir.file(name), m, wo);
+      ASSERT_FALSE(st.ok()) << problem;
+      EXPECT_THAT(st.error().message, HasSubstr(dir.file(name).string()));
+      EXPECT_THAT(st.error().message, HasSubstr(problem));
+      EXPECT_FALSE(fs::exists(dir.file(name)));
+    }
+  };
+  const size_t n = m.triangleCount();
+  refused(twoParts(n + 1, 3), "the parts hold " + std::to_string(n + 1) + " triangles");
+  std::vector<MeshPart> p = twoParts(n, 3);
+  p[1].material.name = "mouth interior";
+  refused(p, "part 1 ('mouth interior'): the material name");
+  p = twoParts(n, 3);
+  p[1].material.name = "skin";
+  refused(p, "used twice");
+  p = twoParts(n, 3);
+  p[0].material.baseColor.g = 1.5f;
+  refused(p, "part 0 ('skin'): baseColor");
+  p = twoParts(n, 3);
+  p[1].material.roughness = std::nanf("");
+  refused(p, "roughness");
+}
+
 // ------------------------------------------------------------------------------ known files
 
 TEST(MeshReadKnown, ObjWithCommentsGroupsMaterialsQuadsAndNegativeIndices) {
@@ -557,7 +719,8 @@ TEST(MeshReadKnown, GlbWithUint16IndicesTwoPrimitivesAndAMirroringNode) {
   j["scenes"] = {{{"nodes", {0}}}};
   Expected<TriMesh> m = readText(dir, "tetra.glb", glb(j.dump(), bin));
   ASSERT_TRUE(m.ok()) << m.error().message;
-  EXPECT_EQ(m->vertexCount(), 8u);  // each primitive brings its own vertices
+  // Both triangle primitives name the same POSITION accessor: one set of vertices.
+  EXPECT_EQ(m->vertexCount(), 4u);
   EXPECT_EQ(m->triangleCount(), 4u);
   for (size_t i = 0; i < 4; ++i)
     EXPECT_NEAR(glm::length(m->positions[i] - kTetra[i] * glm::vec3(-1, 1, 1)), 0.0f, 1e-5f);

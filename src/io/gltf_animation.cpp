@@ -14,6 +14,7 @@
 
 #include <tiny_gltf.h>
 
+#include "gltf_parts.h"
 #include "mimic/util/atomic_file.h"
 
 namespace mimic {
@@ -154,6 +155,8 @@ Expected<GltfAnimationWriter> GltfAnimationWriter::create(const TriMesh& rest,
   check.requireManifold = false;
   if (Status st = checkMesh(rest, check); !st)
     return withContext(st.error(), "glTF animation: rest mesh");
+  if (Status st = validateMeshParts(options.parts, rest.triangleCount()); !st)
+    return withContext(st.error(), "glTF animation: parts");
   TriMesh base = rest;
   // The base NORMAL must be unit length (the validator checks); recompute where it is not.
   const std::vector<glm::vec3> computed = computeVertexNormals(base.positions, base.triangles);
@@ -271,8 +274,9 @@ Expected<std::string> GltfAnimationWriter::encode(bool binary) const {
   model.buffers.emplace_back();
 
   // Base mesh.
-  tg::Primitive prim;
+  tg::Primitive prim;  // every part's primitive: the same vertices and morph targets
   prim.mode = TINYGLTF_MODE_TRIANGLES;
+  int triangleView = -1;
   {
     Region pos, nrm, uv, idx;
     pos.append(restMetres_);
@@ -292,9 +296,7 @@ Expected<std::string> GltfAnimationWriter::encode(bool binary) const {
           b.addAccessor(b.addView(uv, TINYGLTF_TARGET_ARRAY_BUFFER), 0,
                         TINYGLTF_COMPONENT_TYPE_FLOAT, n, TINYGLTF_TYPE_VEC2);
     }
-    prim.indices = b.addAccessor(b.addView(idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), 0,
-                                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, rest_.triangleCount() * 3,
-                                 TINYGLTF_TYPE_SCALAR);
+    triangleView = b.addView(idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   }
 
   // Morph targets: dense values, sparse indices and sparse values each in one bufferView.
@@ -357,7 +359,8 @@ Expected<std::string> GltfAnimationWriter::encode(bool binary) const {
 
   tg::Mesh mesh;
   mesh.name = options_.name;
-  mesh.primitives.push_back(prim);
+  detail::addPartPrimitives(&model, prim, triangleView, rest_.triangleCount(), options_.parts,
+                            &mesh);
   mesh.weights.assign(k, 0.0);
   mesh.weights[0] = 1.0;
   tg::Value::Array names;

@@ -158,7 +158,68 @@ std::vector<glm::vec3> completeNormals(const TriMesh& mesh) {
   return normals;
 }
 
+bool isIdentifier(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '-';
+  });
+}
+
 }  // namespace
+
+namespace detail {
+
+Expected<std::string> groupObjFaces(const std::string& obj, const std::vector<MeshPart>& parts) {
+  std::string out;
+  out.reserve(obj.size() + 64 * parts.size());
+  size_t part = 0, facesLeft = 0;
+  size_t pos = 0;
+  while (pos < obj.size()) {
+    size_t end = obj.find('\n', pos);
+    end = end == std::string::npos ? obj.size() : end + 1;
+    if (obj.compare(pos, 2, "f ") == 0) {
+      while (facesLeft == 0 && part < parts.size()) {
+        facesLeft = parts[part].triangleCount;
+        if (facesLeft) {
+          const std::string& name = parts[part].material.name;
+          out += "g " + name + "\nusemtl " + name + "\n";
+        }
+        ++part;
+      }
+      if (facesLeft == 0) return Error{"internal error: more OBJ faces than the parts hold"};
+      --facesLeft;
+    }
+    out.append(obj, pos, end - pos);
+    pos = end;
+  }
+  if (facesLeft != 0) return Error{"internal error: fewer OBJ faces than the parts hold"};
+  return out;
+}
+
+}  // namespace detail
+
+Status validateMeshParts(const std::vector<MeshPart>& parts, size_t triangles) {
+  size_t total = 0;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const MeshMaterial& m = parts[i].material;
+    const std::string where = "part " + std::to_string(i) + " ('" + m.name + "')";
+    if (!isIdentifier(m.name))
+      return Error{where + ": the material name must be letters, digits, '_' or '-'"};
+    for (size_t j = 0; j < i; ++j)
+      if (parts[j].material.name == m.name) return Error{where + ": the name is used twice"};
+    for (int c = 0; c < 3; ++c)
+      if (!(m.baseColor[c] >= 0.0f && m.baseColor[c] <= 1.0f))
+        return Error{where + ": baseColor must be in [0, 1]"};
+    if (!(m.roughness >= 0.0f && m.roughness <= 1.0f))
+      return Error{where + ": roughness must be in [0, 1]"};
+    if (!(m.metallic >= 0.0f && m.metallic <= 1.0f))
+      return Error{where + ": metallic must be in [0, 1]"};
+    total += parts[i].triangleCount;
+  }
+  if (!parts.empty() && total != triangles)
+    return Error{"the parts hold " + std::to_string(total) + " triangles, the mesh has " +
+                 std::to_string(triangles)};
+  return {};
+}
 
 const char* meshFormatExtension(MeshFormat format) {
   switch (format) {
@@ -221,13 +282,16 @@ Expected<std::string> writeMeshToBytes(const TriMesh& mesh, MeshFormat format,
                                        const MeshWriteOptions& options) {
   Status st = checkMesh(mesh, MeshCheckOptions{false, false});
   if (st.ok()) st = checkTexcoords(mesh);
+  if (st.ok()) st = validateMeshParts(options.parts, mesh.triangleCount());
   if (!st.ok()) return withContext(st.error(), sourceName + ": cannot write mesh");
   TriMesh complete = mesh;
   complete.normals = completeNormals(mesh);
   Expected<std::string> bytes =
       format == MeshFormat::Gltf || format == MeshFormat::Glb
-          ? detail::writeGltf(complete, format == MeshFormat::Glb, options.name)
+          ? detail::writeGltf(complete, format == MeshFormat::Glb, options.name, options.parts)
           : detail::writeWithOpenMesh(complete, format, options.binary);
+  if (bytes && format == MeshFormat::Obj && !options.parts.empty())
+    bytes = detail::groupObjFaces(*bytes, options.parts);
   if (!bytes) return withContext(bytes.error(), sourceName);
   return bytes;
 }

@@ -56,6 +56,9 @@ Expected<TriMesh> readWithOpenMesh(const PreparedMesh& prepared, MeshFormat form
 // Encodes a checked mesh with complete normals through OpenMesh's writer for `format`.
 Expected<std::string> writeWithOpenMesh(const TriMesh& mesh, MeshFormat format, bool binary);
 
+// OpenMesh's OBJ text with a `g NAME` / `usemtl NAME` pair before each part's first face.
+Expected<std::string> groupObjFaces(const std::string& obj, const std::vector<MeshPart>& parts);
+
 // Area-weighted unit vertex normals like computeVertexNormals, but summed in double so that
 // huge (finite) coordinates cannot overflow into NaN; +Z where a vertex has no area.
 std::vector<glm::vec3> robustVertexNormals(const std::vector<glm::vec3>& positions,
@@ -67,7 +70,8 @@ glm::vec3 unitOr(const glm::dvec3& v, const glm::vec3& fallback);
 // glTF 2.0: `binary` selects GLB. `resourceDirectory` empty refuses external URIs.
 Expected<TriMesh> readGltf(std::string_view bytes, bool binary,
                            const std::filesystem::path& resourceDirectory);
-Expected<std::string> writeGltf(const TriMesh& mesh, bool binary, const std::string& name);
+Expected<std::string> writeGltf(const TriMesh& mesh, bool binary, const std::string& name,
+                                const std::vector<MeshPart>& parts);
 
 // Strict number syntax shared by the text parsers: what `std::istream >> float` accepts
 // completely (decimal, optional sign, fraction and exponent; no hex, nan or inf).

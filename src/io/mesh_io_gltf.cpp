@@ -7,6 +7,7 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <glm/geometric.hpp>
@@ -19,6 +20,7 @@
 
 #include <tiny_gltf.h>
 
+#include "gltf_parts.h"
 #include "mesh_io_detail.h"
 
 namespace mimic::detail {
@@ -179,6 +181,10 @@ struct MeshBuilder {
   size_t skippedPrimitives = 0;
 };
 
+// The primitives of one mesh instance (one node) that name the same attribute accessors share
+// their vertices (a mesh split by material, as Mimic writes its parts): the first one's base.
+using SharedVertices = std::map<std::map<std::string, int>, size_t>;
+
 Expected<AccessorView> attribute(const tg::Model& model, const tg::Primitive& prim,
                                  const char* name, const std::string& where, bool* present) {
   const auto it = prim.attributes.find(name);
@@ -188,7 +194,7 @@ Expected<AccessorView> attribute(const tg::Model& model, const tg::Primitive& pr
 }
 
 Status addPrimitive(const tg::Model& model, const tg::Primitive& prim, const glm::dmat4& world,
-                    const std::string& where, MeshBuilder* out) {
+                    const std::string& where, SharedVertices* shared, MeshBuilder* out) {
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
   if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
       mode != TINYGLTF_MODE_TRIANGLE_FAN) {
@@ -239,12 +245,13 @@ Status addPrimitive(const tg::Model& model, const tg::Primitive& prim, const glm
     for (size_t i = 0; i < nv; ++i) indices[i] = static_cast<uint32_t>(i);
   }
 
-  const size_t base = out->mesh.positions.size();
+  const auto [known, fresh] = shared->try_emplace(prim.attributes, out->mesh.positions.size());
+  const size_t base = known->second;
   if (base + nv > size_t(UINT32_MAX)) return Error{"more than 2^32 vertices in total"};
   const glm::dmat3 linear(world);
   const glm::dmat3 normalMatrix = glm::inverseTranspose(linear);
   const bool flip = glm::determinant(linear) < 0.0;
-  for (size_t i = 0; i < nv; ++i) {
+  for (size_t i = 0; fresh && i < nv; ++i) {
     const glm::dvec4 p(readComponent(*pos, i, 0), readComponent(*pos, i, 1),
                        readComponent(*pos, i, 2), 1.0);
     out->mesh.positions.push_back(glm::vec3(glm::dvec3(world * p) * kMillimetresPerMetre));
@@ -294,10 +301,12 @@ Status addMesh(const tg::Model& model, int meshIndex, const glm::dmat4& world, M
   if (meshIndex < 0 || static_cast<size_t>(meshIndex) >= model.meshes.size())
     return Error{"a node names mesh " + std::to_string(meshIndex) + ", which does not exist"};
   const tg::Mesh& mesh = model.meshes[meshIndex];
+  SharedVertices shared;
   for (size_t p = 0; p < mesh.primitives.size(); ++p) {
     const std::string where =
         "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(p);
-    if (Status st = addPrimitive(model, mesh.primitives[p], world, where, out); !st.ok()) return st;
+    if (Status st = addPrimitive(model, mesh.primitives[p], world, where, &shared, out); !st.ok())
+      return st;
   }
   return {};
 }
@@ -448,7 +457,60 @@ Expected<TriMesh> readGltf(std::string_view bytes, bool binary,
   return std::move(builder.mesh);
 }
 
-Expected<std::string> writeGltf(const TriMesh& mesh, bool binary, const std::string& name) {
+namespace {
+
+double srgbToLinear(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+int addMaterial(tg::Model* model, const MeshMaterial& m) {
+  tg::Material out;
+  out.name = m.name;
+  out.pbrMetallicRoughness.baseColorFactor = {
+      srgbToLinear(m.baseColor.r), srgbToLinear(m.baseColor.g), srgbToLinear(m.baseColor.b), 1.0};
+  out.pbrMetallicRoughness.roughnessFactor = m.roughness;
+  out.pbrMetallicRoughness.metallicFactor = m.metallic;
+  // The face is an open shell: its inside shows past its border and through the mouth.
+  out.doubleSided = true;
+  model->materials.push_back(out);
+  return int(model->materials.size() - 1);
+}
+
+int addIndexAccessor(tg::Model* model, int view, size_t firstTriangle, size_t triangles) {
+  tg::Accessor a;
+  a.bufferView = view;
+  a.byteOffset = firstTriangle * 12;
+  a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  a.count = triangles * 3;
+  a.type = TINYGLTF_TYPE_SCALAR;
+  model->accessors.push_back(a);
+  return int(model->accessors.size() - 1);
+}
+
+}  // namespace
+
+void addPartPrimitives(tg::Model* model, const tg::Primitive& shared, int indexView,
+                       size_t triangles, const std::vector<MeshPart>& parts, tg::Mesh* mesh) {
+  if (parts.empty()) {
+    tg::Primitive p = shared;
+    p.indices = addIndexAccessor(model, indexView, 0, triangles);
+    mesh->primitives.push_back(std::move(p));
+    return;
+  }
+  size_t first = 0;
+  for (const MeshPart& part : parts) {
+    if (part.triangleCount == 0) continue;  // glTF has no empty accessors
+    tg::Primitive p = shared;
+    p.indices = addIndexAccessor(model, indexView, first, part.triangleCount);
+    p.material = addMaterial(model, part.material);
+    mesh->primitives.push_back(std::move(p));
+    first += part.triangleCount;
+  }
+}
+
+Expected<std::string> writeGltf(const TriMesh& mesh, bool binary, const std::string& name,
+                                const std::vector<MeshPart>& parts) {
   const size_t nv = mesh.positions.size();
   std::vector<glm::vec3> metres(nv);
   for (size_t i = 0; i < nv; ++i) metres[i] = mesh.positions[i] / float(kMillimetresPerMetre);
@@ -479,14 +541,12 @@ Expected<std::string> writeGltf(const TriMesh& mesh, bool binary, const std::str
                     TINYGLTF_COMPONENT_TYPE_FLOAT, nv, TINYGLTF_TYPE_VEC2);
   }
   const size_t idxOffset = appendBytes(&data, mesh.triangles);
-  prim.indices = addAccessor(
-      &model,
-      addView(&model, idxOffset, mesh.triangles.size() * 12, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, mesh.triangles.size() * 3, TINYGLTF_TYPE_SCALAR);
+  const int indexView =
+      addView(&model, idxOffset, mesh.triangles.size() * 12, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
 
   tg::Mesh m;
   m.name = name;
-  m.primitives.push_back(prim);
+  addPartPrimitives(&model, prim, indexView, mesh.triangles.size(), parts, &m);
   model.meshes.push_back(m);
   tg::Node node;
   node.name = name;

@@ -4,8 +4,9 @@
 // times. This is what `mimic bake` writes (docs/bake.md).
 //
 // Layout.
-//   - One node, one mesh, one triangle primitive: the rest mesh's POSITION, NORMAL,
-//     TEXCOORD_0 (when the mesh has uvs) and indices, dense.
+//   - One node, one mesh, one triangle primitive per part (`parts`, below; one without parts):
+//     the rest mesh's POSITION, NORMAL, TEXCOORD_0 (when the mesh has uvs), dense and shared by
+//     every primitive, and each part's run of the indices.
 //   - Morph target k (baked frame f_k): POSITION = frame positions - rest positions, NORMAL =
 //     frame normals - rest normals. A target stores only the vertices whose offset exceeds the
 //     tolerance below, as a sparse accessor over implicit zeros; where most vertices move, a
@@ -49,6 +50,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mimic/geometry/mesh.h"
+#include "mimic/io/mesh_io.h"
 #include "mimic/util/expected.h"
 
 namespace mimic {
@@ -71,6 +73,10 @@ struct GltfAnimationOptions {
   std::string name = "mimic_face";  // node, mesh and animation name
   // Written under asset.extras.mimic next to the animation's own fields; must be an object.
   nlohmann::json metadata = nlohmann::json::object();
+  // The rest mesh's triangles split by material, as MeshWriteOptions::parts (mesh_io.h): one
+  // primitive per non-empty part, all on the same vertices and the same morph targets. Empty:
+  // one primitive without a material.
+  std::vector<MeshPart> parts;
   Status validate() const;
 };
 

@@ -29,11 +29,27 @@
 // positions are divided by 1000 (millimetres to metres). The mesh must pass
 // checkMesh(requireManifold = false); otherwise the Error names the path and the problem.
 //
+// Parts and materials. MeshWriteOptions::parts splits the triangle list into consecutive runs,
+// each drawn with its own material (the face's skin, then the mouth's interior). glTF: one
+// primitive per non-empty part, all of them on the same vertex accessors (so one set of
+// vertices, in the mesh's order, and one set of morph targets), each with its own material
+// (baseColorFactor, roughness, metallic, double-sided). OBJ: a `g NAME` and `usemtl NAME` line
+// before each part's first face; no .mtl is written (writeMesh writes one file), so importers
+// make an empty material of each name (Blender, Maya and three.js's OBJLoader do). PLY, OFF and
+// STL have no materials: the triangles are written in order and parts change nothing. No parts:
+// one primitive without a material, no groups (as before parts existed). The parts' counts
+// must add up to the mesh's triangles and their names be distinct identifiers ([A-Za-z0-9_-]).
+// The glTF reader joins the vertices of primitives that share their attribute accessors (as
+// the writer's parts do), so a file with parts reads back as the mesh that was written.
+//
 // Thread safety: OpenMesh's readers and writers are process-wide singletons with state, so
 // Mimic serialises its calls into them; the functions below may be called from any thread.
 
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "mimic/geometry/mesh.h"
 #include "mimic/util/expected.h"
@@ -62,9 +78,27 @@ Expected<TriMesh> readMeshFromBytes(const std::string& bytes, MeshFormat format,
                                     const std::string& sourceName,
                                     const MeshReadOptions& options = {});
 
+// A material as mesh files carry it: glTF's metallic-roughness model.
+struct MeshMaterial {
+  std::string name;                       // the material's (and OBJ group's) name
+  glm::vec3 baseColor{0.8f, 0.8f, 0.8f};  // sRGB display values in [0, 1] (glTF gets them linear)
+  float roughness = 0.5f;                 // [0, 1]
+  float metallic = 0.0f;                  // [0, 1]
+};
+
+// A run of consecutive triangles drawn with one material.
+struct MeshPart {
+  size_t triangleCount = 0;
+  MeshMaterial material;
+};
+
+// Checks parts against a mesh of `triangles` triangles (see "Parts and materials" above).
+Status validateMeshParts(const std::vector<MeshPart>& parts, size_t triangles);
+
 struct MeshWriteOptions {
   std::string name = "mimic_face";  // mesh/node name in formats that have one (glTF)
   bool binary = true;               // PLY and STL: binary rather than ASCII
+  std::vector<MeshPart> parts;      // empty: one part without a material
 };
 
 Status writeMesh(const std::filesystem::path& path, const TriMesh& mesh,
