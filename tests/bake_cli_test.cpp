@@ -20,6 +20,7 @@
 #include "mimic/anim/frame_evaluator.h"
 #include "mimic/anim/scene.h"
 #include "mimic/mask/mask_io.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/util/atomic_file.h"
 
 namespace mimic {
@@ -109,16 +110,29 @@ TEST_F(BakeCli, FileIsValidAndEveryTargetIsTheEvaluatorsFrame) {
   ASSERT_TRUE(ev.ok()) << ev.error().message;
 
   const tinygltf::Model m = load(path("shot.glb"));
-  ASSERT_EQ(m.meshes.at(0).primitives.at(0).targets.size(), 6u);
+  const auto& prims = m.meshes.at(0).primitives;
+  ASSERT_EQ(prims.size(), 2u);  // the skin, the mouth's interior
+  ASSERT_EQ(prims.at(0).targets.size(), 6u);
+  EXPECT_EQ(prims[0].targets, prims[1].targets);  // one animation moves both
+  EXPECT_EQ(m.materials.at(size_t(prims[1].material)).name, "mouth_interior");
+  // The grid's vertices, then the mouth cavity's, which every frame moves with the lips.
+  const MouthCavity cavity = *MouthCavity::create(ev->restMesh());
+  EXPECT_EQ(decodeTriangles(m, prims[1]), cavity.triangles());
   EXPECT_EQ(decodeVec3(m, attributeAccessor(m, -1, "POSITION")).size(),
-            ev->restMesh().mesh.vertexCount());
+            ev->restMesh().mesh.vertexCount() + cavity.vertexCount());
   size_t moved = 0;
   for (int f = 1; f <= 6; ++f) {
     Expected<FrameResult> frame = ev->evaluate(f);
     ASSERT_TRUE(frame.ok()) << frame.error().message;
-    expectWithinFloatPrecision(framePositionsMm(m, f - 1), frame->positions,
+    std::vector<glm::vec3> positions = frame->positions, own;
+    cavity.place(frame->positions, &own);
+    positions.insert(positions.end(), own.begin(), own.end());
+    std::vector<glm::vec3> normals = frame->normals;
+    const std::vector<glm::vec3> ownNormals = cavity.normals(positions);
+    normals.insert(normals.end(), ownNormals.begin(), ownNormals.end());
+    expectWithinFloatPrecision(framePositionsMm(m, f - 1), positions,
                                "positions of frame " + std::to_string(f));
-    expectWithinFloatPrecision(frameNormals(m, f - 1), frame->normals,
+    expectWithinFloatPrecision(frameNormals(m, f - 1), normals,
                                "normals of frame " + std::to_string(f));
     for (size_t v = 0; v < frame->positions.size(); ++v)
       moved += glm::length(frame->positions[v] - ev->restMesh().mesh.positions[v]) > 0.01f;

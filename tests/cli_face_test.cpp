@@ -1,16 +1,20 @@
 // The face commands of the mimic executable: info, export-face, export-wrinkles.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.h"
+#include "gltf_test_support.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/mask/mask_io.h"
 #include "mimic/mask/mask_tessellation.h"
+#include "mimic/mask/mouth_cavity.h"
 
 namespace mimic {
 namespace {
@@ -35,23 +39,72 @@ class CliFace : public ::testing::Test {
 
 TEST_F(CliFace, ExportFaceWritesTheTessellatedMaskInEveryFormat) {
   const MaskMesh expected = *tessellateMask(referenceMask());
+  const MouthCavity cavity = *MouthCavity::create(expected);
+  ASSERT_FALSE(cavity.empty());
+  const size_t n = expected.mesh.vertexCount();
   for (const char* ext : {"glb", "gltf", "obj", "ply", "off", "stl"}) {
     const std::string file = path(std::string("face.") + ext);
     const testing_cli::CliRun r = runMimic("export-face --out " + file);
     ASSERT_EQ(r.code, 0) << r.out;
-    EXPECT_NE(r.out.find(std::to_string(expected.mesh.vertexCount()) + " vertices"),
-              std::string::npos)
+    EXPECT_NE(r.out.find(std::to_string(n + cavity.vertexCount()) + " vertices"), std::string::npos)
         << r.out;
     MeshReadOptions ro;
     Expected<TriMesh> back = readMesh(file, ro);
     ASSERT_TRUE(back.ok()) << ext << ": " << back.error().message;
-    // The skin and then the mouth's strip: a file is a closed surface.
-    EXPECT_EQ(back->triangleCount(), expected.mesh.triangleCount() + expected.mouthTriangles.size())
+    // The skin and then the mouth's cavity, which closes the opening: a closed surface.
+    EXPECT_EQ(back->triangleCount(), expected.mesh.triangleCount() + cavity.triangles().size())
         << ext;
     if (std::string(ext) != "stl") {  // STL stores triangle corners, not shared vertices
-      EXPECT_EQ(back->vertexCount(), expected.mesh.vertexCount()) << ext;
+      // The grid's vertices in their order, then the cavity's.
+      ASSERT_EQ(back->vertexCount(), n + cavity.vertexCount()) << ext;
+      for (size_t v = 0; v < n; v += 101)
+        EXPECT_LT(glm::length(back->positions[v] - expected.mesh.positions[v]), 1e-3f) << v;
+      for (size_t v = 0; v < cavity.vertexCount(); v += 7)
+        EXPECT_LT(glm::length(back->positions[n + v] - cavity.restPositions()[v]), 1e-3f) << v;
+      EXPECT_TRUE(std::equal(cavity.triangles().begin(), cavity.triangles().end(),
+                             back->triangles.end() - long(cavity.triangles().size())))
+          << ext;
     }
   }
+}
+
+TEST_F(CliFace, ExportFaceWritesTheMouthAsItsOwnPrimitiveAndMaterial) {
+  const MaskMesh expected = *tessellateMask(referenceMask());
+  const MouthCavity cavity = *MouthCavity::create(expected);
+  ASSERT_FALSE(cavity.empty());
+  const std::string file = path("face.glb");
+  ASSERT_EQ(runMimic("export-face --out " + file).code, 0);
+  const gltf_test::ValidatorRun v = gltf_test::runValidator(file);
+  EXPECT_EQ(v.status, 0) << v.output;
+  EXPECT_NE(v.output.find("\"numErrors\":0"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("\"numWarnings\":0"), std::string::npos) << v.output;
+  tinygltf::Model m;
+  std::string err;
+  ASSERT_TRUE(gltf_test::loadModel(file, &m, &err)) << err;
+  const auto& prims = m.meshes.at(0).primitives;
+  ASSERT_EQ(prims.size(), 2u);
+  EXPECT_EQ(prims[0].attributes, prims[1].attributes);  // one set of vertices
+  // The grid's vertices, then the cavity's.
+  EXPECT_EQ(m.accessors.at(size_t(prims[0].attributes.at("POSITION"))).count,
+            expected.mesh.vertexCount() + cavity.vertexCount());
+  // The skin lacks the mouth's strip; the mouth's primitive is the cavity on the same rim.
+  EXPECT_EQ(gltf_test::decodeTriangles(m, prims[0]), expected.mesh.triangles);
+  EXPECT_EQ(gltf_test::decodeTriangles(m, prims[1]), cavity.triangles());
+  const tinygltf::Material& skin = m.materials.at(size_t(prims[0].material));
+  const tinygltf::Material& mouth = m.materials.at(size_t(prims[1].material));
+  EXPECT_EQ(skin.name, "skin");
+  EXPECT_EQ(mouth.name, "mouth_interior");
+  // Dark and rough beside the skin, whatever the exact numbers.
+  const auto& mc = mouth.pbrMetallicRoughness.baseColorFactor;
+  const auto& sc = skin.pbrMetallicRoughness.baseColorFactor;
+  for (int c = 0; c < 3; ++c) EXPECT_LT(mc[size_t(c)], 0.25 * sc[size_t(c)]) << c;
+  EXPECT_GE(mouth.pbrMetallicRoughness.roughnessFactor, 0.8);
+  // OBJ: the same split as groups.
+  ASSERT_EQ(runMimic("export-face --out " + path("face.obj")).code, 0);
+  std::ifstream in(path("face.obj"));
+  const std::string obj((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(obj.find("g skin\nusemtl skin\n"), std::string::npos);
+  EXPECT_NE(obj.find("g mouth_interior\nusemtl mouth_interior\n"), std::string::npos);
 }
 
 TEST_F(CliFace, InfoDescribesMeshesAndMasks) {
@@ -60,7 +113,9 @@ TEST_F(CliFace, InfoDescribesMeshesAndMasks) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["kind"], "mesh");
-  EXPECT_EQ(j["vertices"].get<size_t>(), tessellateMask(referenceMask())->mesh.vertexCount());
+  const MaskMesh mm = *tessellateMask(referenceMask());
+  EXPECT_EQ(j["vertices"].get<size_t>(),
+            mm.mesh.vertexCount() + MouthCavity::create(mm)->vertexCount());
   EXPECT_GT(j["bounding_box"]["max"][1].get<double>() - j["bounding_box"]["min"][1].get<double>(),
             150.0);  // a face, in millimetres
   r = runMimic("info " + std::string(MIMIC_SOURCE_DIR) + "/data/masks/reference.json");

@@ -15,6 +15,7 @@
 #include "mimic/geometry/bvh.h"
 #include "mimic/io/mesh_io.h"
 #include "mimic/mask/mask_io.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/transfer/mask_transfer.h"
 #include "transfer_faces.h"
 
@@ -139,8 +140,10 @@ TEST_F(TransferCli, ExportFaceAndWrinklesOfTheScene) {
   const MaskMesh expected = *tessellateMask(*mask);
   Expected<TriMesh> sprung = readMesh(path("sprung.obj"));
   ASSERT_TRUE(sprung.ok()) << sprung.error().message;
-  ASSERT_EQ(sprung->vertexCount(), expected.mesh.vertexCount());
-  for (size_t v = 0; v < sprung->vertexCount(); v += 97)
+  // The grid's vertices in their order, then the mouth cavity's (mask/mouth_cavity.h).
+  ASSERT_EQ(sprung->vertexCount(),
+            expected.mesh.vertexCount() + MouthCavity::create(expected)->vertexCount());
+  for (size_t v = 0; v < expected.mesh.vertexCount(); v += 97)
     EXPECT_LT(glm::length(sprung->positions[v] - expected.mesh.positions[v]), 1e-3f) << v;
 
   const CliRun w = runMimic("export-wrinkles --scene " + scene + " --out " + path("w.json"));

@@ -22,6 +22,7 @@
 #include "mimic/anim/frame_evaluator.h"
 #include "mimic/anim/frame_spec.h"
 #include "mimic/io/gltf_animation.h"
+#include "mimic/mask/mouth_cavity.h"
 
 namespace mimic::app {
 namespace {
@@ -147,21 +148,32 @@ int runBake(const BakeOpts& o) {
   // The base's normals by the formula of every frame's (area-weighted, from the positions),
   // not the tessellation's analytic ones: where the skin did not move, the normal offset is
   // then exactly zero and the target leaves the vertex out.
-  TriMesh rest = evaluator->restMesh().mesh;
-  rest.normals = computeVertexNormals(rest.positions, rest.triangles);
-  rest.triangles = skinAndMouthTriangles(evaluator->restMesh());  // the mouth's interior too
-  Expected<GltfAnimationWriter> writer = GltfAnimationWriter::create(rest, go);
+  TriMesh skin = evaluator->restMesh().mesh;
+  skin.normals = computeVertexNormals(skin.positions, skin.triangles);
+  Expected<MouthCavity> cavity = MouthCavity::create(evaluator->restMesh());
+  if (!cavity) return fail(kCmd, cavity.error().message);
+  // The skin's vertices, then the mouth cavity's (it moves with the lips: every frame has it).
+  const FaceFile rest = faceFile(evaluator->restMesh(), skin, &*cavity);
+  go.parts = rest.parts;
+  Expected<GltfAnimationWriter> writer = GltfAnimationWriter::create(rest.mesh, go);
   if (!writer) return fail(kCmd, writer.error().message);
 
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   std::vector<int> unstable;
   FrameResult result;
+  std::vector<glm::vec3> own, positions, normals;  // the frame's skin and cavity
   for (size_t i = 0; i < frames->size(); ++i) {
     const int f = (*frames)[i];
     if (Status st = evaluator->evaluate(f, &result); !st)
       return fail(kCmd, o.scene + ": " + st.error().message);
     if (result.unstable) unstable.push_back(f);
-    if (Status st = writer->addFrame(f, result.positions, result.normals); !st)
+    cavity->place(result.positions, &own);
+    positions.assign(result.positions.begin(), result.positions.end());
+    positions.insert(positions.end(), own.begin(), own.end());
+    normals.assign(result.normals.begin(), result.normals.end());
+    const std::vector<glm::vec3> ownNormals = cavity->normals(positions);
+    normals.insert(normals.end(), ownNormals.begin(), ownNormals.end());
+    if (Status st = writer->addFrame(f, positions, normals); !st)
       return fail(kCmd, st.error().message);
     progress(tty, i + 1, frames->size(), f);
   }

@@ -10,6 +10,7 @@
 #include "command.h"
 #include "face_source.h"
 #include "mimic/io/mesh_io.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/util/atomic_file.h"
 
 namespace mimic::app {
@@ -78,12 +79,16 @@ int runExportFace(const FaceOpts& o) {
     return fail("export-face", f.error().message);
   MeshWriteOptions w;
   w.name = o.scene.empty() && o.mask.empty() ? "mimic_default_face" : "mimic_face";
-  TriMesh file = mm->mesh;
-  file.triangles = skinAndMouthTriangles(*mm);  // the mouth's strip closes the mouth line
-  if (Status st = writeMesh(o.out, file, w); !st) return fail("export-face", st.error().message);
+  Expected<MouthCavity> cavity = MouthCavity::create(*mm);
+  if (!cavity) return fail("export-face", cavity.error().message);
+  // The skin's vertices, then the cavity's; the skin's triangles, then the mouth's interior.
+  const FaceFile file = faceFile(*mm, mm->mesh, &*cavity);
+  w.parts = file.parts;
+  if (Status st = writeMesh(o.out, file.mesh, w); !st)
+    return fail("export-face", st.error().message);
   const Aabb box = boundingBox(mm->mesh.positions);
-  std::cout << "wrote " << o.out << ": " << mm->mesh.vertexCount() << " vertices, "
-            << file.triangleCount() << " triangles (" << mm->mouthTriangles.size()
+  std::cout << "wrote " << o.out << ": " << file.mesh.vertexCount() << " vertices, "
+            << file.mesh.triangleCount() << " triangles (" << file.mouthTriangles
             << " of them the mouth's interior), " << mm->wrinkles.size() << " wrinkles, "
             << mm->points.size() << " characteristic points; size " << box.size().x << " x "
             << box.size().y << " x " << box.size().z << " mm\n";

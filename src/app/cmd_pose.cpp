@@ -14,6 +14,7 @@
 #include "face_source.h"
 #include "mimic/bulge/wrinkle_bulge.h"
 #include "mimic/io/mesh_io.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/sim/face_rig.h"
 #include "mimic/util/atomic_file.h"
 
@@ -146,16 +147,20 @@ int runPose(const PoseOpts& o) {
     if (!bulged.ok) return fail("pose", "wrinkle bulges: " + bulged.message);
   }
 
-  TriMesh mesh = rig->restMesh().mesh;
-  mesh.positions = std::move(posed);
-  mesh.normals = computeVertexNormals(mesh.positions, mesh.triangles);
-  mesh.triangles = skinAndMouthTriangles(rig->restMesh());  // the mouth's interior too
+  TriMesh skinMesh = rig->restMesh().mesh;
+  skinMesh.positions = std::move(posed);
+  skinMesh.normals = computeVertexNormals(skinMesh.positions, skinMesh.triangles);
+  Expected<MouthCavity> cavity = MouthCavity::create(rig->restMesh());
+  if (!cavity) return fail("pose", cavity.error().message);
+  const FaceFile file = faceFile(rig->restMesh(), skinMesh, &*cavity);  // and the mouth's
+  const TriMesh& mesh = file.mesh;
   MeshWriteOptions w;
   w.name = "mimic_posed_face";
+  w.parts = file.parts;
   if (Status st = writeMesh(o.out, mesh, w); !st) return fail("pose", st.error().message);
 
   double maxMove = 0.0;
-  for (size_t i = 0; i < mesh.positions.size(); ++i)
+  for (size_t i = 0; i < skinMesh.positions.size(); ++i)
     maxMove = std::max(maxMove,
                        double(glm::length(mesh.positions[i] - rig->restMesh().mesh.positions[i])));
   const double wall =
