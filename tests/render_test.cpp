@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -574,6 +575,65 @@ TEST_F(RenderTest, AnInteriorSurfaceFillsAnOpeningWithItsOwnMaterial) {
   const Status st = s.validate();
   ASSERT_FALSE(st.ok());
   EXPECT_THAT(st.error().message, HasSubstr("interior"));
+}
+
+TEST_F(RenderTest, AnInteriorsOwnVerticesAreDrawnWhereTheyAreAndItsShadeDarkensThem) {
+  // The slit's triangles again, on vertices of the interior's own 10 mm behind the plane (a
+  // cavity's back wall): the opening shows them at their depth, and their shade darkens them.
+  TriMesh plane = makePlane(40.0f, 40);
+  const uint32_t n = uint32_t(plane.positions.size());
+  InteriorSurface back;
+  std::vector<std::array<uint32_t, 3>> skin;
+  std::map<uint32_t, uint32_t> own;
+  for (const auto& t : plane.triangles) {
+    const glm::vec3 c =
+        (plane.positions[t[0]] + plane.positions[t[1]] + plane.positions[t[2]]) / 3.0f;
+    if (!(std::abs(c.x) < 10.0f && std::abs(c.y) < 2.0f)) {
+      skin.push_back(t);
+      continue;
+    }
+    std::array<uint32_t, 3> moved;
+    for (int k = 0; k < 3; ++k) {
+      auto [it, fresh] = own.try_emplace(t[size_t(k)], n + uint32_t(back.positions.size()));
+      if (fresh) back.positions.push_back(plane.positions[t[size_t(k)]] - glm::vec3(0, 0, 10));
+      moved[size_t(k)] = it->second;
+    }
+    back.triangles.push_back(moved);
+  }
+  plane.triangles = skin;
+  RenderScene s = sphereScene();
+  s.mesh = &plane;
+  s.interior = &back;
+  const glm::ivec2 centre = pixelOf(s.camera, {0.0f, 0.0f, 0.0f});
+  const glm::ivec2 beside = pixelOf(s.camera, {0.0f, 8.0f, 0.0f});
+  const RenderResult lit = render(s);
+  const size_t c = lit.pixel(centre.x, centre.y);
+  const float planeDepth = lit.depth[lit.pixel(beside.x, beside.y)];
+  EXPECT_NEAR(lit.depth[c] - planeDepth, 10.0f, 0.5f);  // the camera looks along -Z
+  back.shade.assign(back.positions.size(), 0.25f);
+  const RenderResult shaded = render(s);
+  const float a = luminance(lit.rgba, c), b = luminance(shaded.rgba, c);
+  EXPECT_LT(b, 0.6f * a) << a << " -> " << b;
+  EXPECT_EQ(shaded.depth[c], lit.depth[c]);
+  // Bad own data is refused, naming what is wrong.
+  back.shade.pop_back();
+  Status st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("shade"));
+  back.shade.push_back(1.5f);
+  st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("shade"));
+  back.shade.clear();
+  back.positions[0].x = std::nanf("");
+  st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("interior: position 0"));
+  back.positions[0].x = 0.0f;
+  back.triangles.push_back({0, 1, n + uint32_t(back.positions.size())});
+  st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("its own"));
 }
 
 TEST_F(RenderTest, WorldSpaceLightsDoNotTurnWithTheCamera) {

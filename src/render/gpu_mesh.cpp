@@ -38,28 +38,20 @@ void GpuMesh::uploadAttribute(Attribute& attribute, const std::vector<glm::vec3>
   }
 }
 
-void GpuMesh::upload(const TriMesh& mesh, const std::vector<glm::vec3>& linearColors,
-                     const std::vector<std::array<uint32_t, 3>>& interior) {
+void GpuMesh::upload(const TriMesh& mesh, const std::vector<glm::vec3>& linearColors) {
   uploadAttribute(positions_, mesh.positions);
   uploadAttribute(normals_, mesh.normals.empty()
                                 ? computeVertexNormals(mesh.positions, mesh.triangles)
                                 : mesh.normals);
   hasColors_ = !linearColors.empty();
   if (hasColors_) uploadAttribute(colors_, linearColors);
-  if (mesh.triangles != triangles_ || interior != interior_) {
+  if (mesh.triangles != triangles_) {
     constexpr size_t kTriangle = sizeof(std::array<uint32_t, 3>);
-    const size_t count = mesh.triangles.size() + interior.size();
     glBindVertexArray(vao_.get());
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(count * kTriangle), nullptr, GL_STATIC_DRAW);
-    if (!mesh.triangles.empty())
-      glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, GLsizeiptr(mesh.triangles.size() * kTriangle),
-                      mesh.triangles.data());
-    if (!interior.empty())
-      glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, GLintptr(mesh.triangles.size() * kTriangle),
-                      GLsizeiptr(interior.size() * kTriangle), interior.data());
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * kTriangle),
+                 mesh.triangles.empty() ? nullptr : mesh.triangles.data(), GL_STATIC_DRAW);
     glBindVertexArray(0);
     triangles_ = mesh.triangles;
-    interior_ = interior;
     ++indexUploads_;
   }
 }
@@ -75,17 +67,6 @@ void GpuMesh::draw() const {
     glVertexAttrib3f(kColor, 1.0f, 1.0f, 1.0f);
   }
   glDrawElements(GL_TRIANGLES, GLsizei(triangles_.size() * 3), GL_UNSIGNED_INT, nullptr);
-  glBindVertexArray(0);
-}
-
-void GpuMesh::drawInterior() const {
-  if (interior_.empty()) return;
-  glBindVertexArray(vao_.get());
-  glDisableVertexAttribArray(kColor);
-  glVertexAttrib3f(kColor, 1.0f, 1.0f, 1.0f);
-  const size_t offset = triangles_.size() * sizeof(triangles_[0]);
-  glDrawElements(GL_TRIANGLES, GLsizei(interior_.size() * 3), GL_UNSIGNED_INT,
-                 reinterpret_cast<const void*>(offset));
   glBindVertexArray(0);
 }
 

@@ -18,14 +18,10 @@ class GpuMesh {
  public:
   GpuMesh();
 
-  // `linearColors`: empty (white) or one linear RGB colour per vertex. `interior`: a second
-  // set of triangles on the same vertices (empty for none), drawn apart by drawInterior().
-  void upload(const TriMesh& mesh, const std::vector<glm::vec3>& linearColors,
-              const std::vector<std::array<uint32_t, 3>>& interior = {});
+  // `linearColors`: empty (white) or one linear RGB colour per vertex.
+  void upload(const TriMesh& mesh, const std::vector<glm::vec3>& linearColors);
   // Draws the uploaded triangles with the bound program.
   void draw() const;
-  // Draws the interior triangles with the bound program, in white (no vertex colours).
-  void drawInterior() const;
 
   size_t indexUploads() const { return indexUploads_; }  // how often topology changed
 
@@ -39,8 +35,7 @@ class GpuMesh {
   VertexArray vao_;
   Attribute positions_, normals_, colors_;
   Buffer indices_;
-  std::vector<std::array<uint32_t, 3>> triangles_;  // what the index buffer holds, then
-  std::vector<std::array<uint32_t, 3>> interior_;   // the interior's, after them
+  std::vector<std::array<uint32_t, 3>> triangles_;  // what the index buffer holds
   bool hasColors_ = false;
   size_t indexUploads_ = 0;
 };

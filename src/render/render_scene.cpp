@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include "mimic/mask/mouth_cavity.h"
+
 namespace mimic {
 
 namespace {
@@ -53,6 +55,13 @@ Status checkOverlays(const RenderScene& scene) {
 
 }  // namespace
 
+void setMouthInterior(const MouthCavity& cavity, std::span<const glm::vec3> skin,
+                      InteriorSurface* out) {
+  out->triangles = cavity.triangles();
+  cavity.place(skin, &out->positions);
+  out->shade = cavity.shade();
+}
+
 Status RenderScene::validate() const {
   std::string why;
   if (!camera.validate(&why)) return Error{why};
@@ -69,11 +78,25 @@ Status RenderScene::validate() const {
           return Error{"mesh: triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
                        " of " + std::to_string(mesh->positions.size())};
     if (interior) {
+      const size_t count = mesh->positions.size() + interior->positions.size();
       for (size_t t = 0; t < interior->triangles.size(); ++t)
         for (uint32_t v : interior->triangles[t])
-          if (v >= mesh->positions.size())
+          if (v >= count)
             return Error{"interior: triangle " + std::to_string(t) + " uses vertex " +
-                         std::to_string(v) + " of " + std::to_string(mesh->positions.size())};
+                         std::to_string(v) + " of " + std::to_string(count) + " (the mesh's " +
+                         std::to_string(mesh->positions.size()) + " and its own " +
+                         std::to_string(interior->positions.size()) + ")"};
+      for (size_t i = 0; i < interior->positions.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+          if (!std::isfinite(interior->positions[i][c]))
+            return Error{"interior: position " + std::to_string(i) + " is not finite"};
+      if (!interior->shade.empty() && interior->shade.size() != interior->positions.size())
+        return Error{"interior: shade must be empty or one per own vertex (" +
+                     std::to_string(interior->positions.size()) + "), got " +
+                     std::to_string(interior->shade.size())};
+      for (size_t i = 0; i < interior->shade.size(); ++i)
+        if (!(interior->shade[i] >= 0.0f && interior->shade[i] <= 1.0f))
+          return Error{"interior: shade " + std::to_string(i) + " must be in [0, 1]"};
       if (!(interior->material.roughness > 0.0f && interior->material.roughness <= 1.0f))
         return Error{"interior material: roughness must be in (0, 1]"};
     }

@@ -173,6 +173,13 @@ struct SceneRenderer::Impl {
   Programs programs;
   Buffer frameBuffer = makeBuffer();  // the uniform block's storage
   GpuMesh mesh;
+  // The interior (RenderScene::interior) as a mesh of its own: the skin's vertices it uses and
+  // its own, with its own normals and its shade as vertex colours.
+  GpuMesh interior;
+  TriMesh interiorMesh;
+  std::vector<glm::vec3> interiorShade;
+  std::vector<uint32_t> interiorRemap;
+  bool hasInterior = false;
   Buffer overlayBuffer = makeBuffer();
   VertexArray overlayVao = makeVertexArray();
   VertexArray emptyVao = makeVertexArray();  // core profile draws need a bound VAO
@@ -185,6 +192,7 @@ struct SceneRenderer::Impl {
   Status ensureGeometryTargets(int width, int height);
   void uploadFrame(const RenderScene& scene, int width, int height);
   void uploadMesh(const RenderScene& scene);
+  void uploadInterior(const RenderScene& scene);
   void drawBackground(const RenderScene& scene);
   void drawShadedMesh(const RenderScene& scene);
   void drawOverlays(const RenderScene& scene);
@@ -267,8 +275,32 @@ void SceneRenderer::Impl::uploadMesh(const RenderScene& scene) {
   linearColors.resize(scene.vertexColors.size());
   for (size_t i = 0; i < linearColors.size(); ++i)
     linearColors[i] = srgbToLinear(scene.vertexColors[i]);
-  static const std::vector<std::array<uint32_t, 3>> kNone;
-  mesh.upload(*scene.mesh, linearColors, scene.interior ? scene.interior->triangles : kNone);
+  mesh.upload(*scene.mesh, linearColors);
+  uploadInterior(scene);
+}
+
+void SceneRenderer::Impl::uploadInterior(const RenderScene& scene) {
+  hasInterior = scene.interior && !scene.interior->triangles.empty();
+  if (!hasInterior) return;
+  const InteriorSurface& in = *scene.interior;
+  const size_t n = scene.mesh->positions.size();
+  constexpr uint32_t kUnused = ~0u;
+  interiorRemap.assign(n + in.positions.size(), kUnused);
+  interiorMesh.positions.clear();
+  interiorMesh.triangles.resize(in.triangles.size());
+  interiorShade.clear();
+  for (size_t t = 0; t < in.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = in.triangles[t][size_t(k)];
+      if (interiorRemap[v] == kUnused) {
+        interiorRemap[v] = uint32_t(interiorMesh.positions.size());
+        interiorMesh.positions.push_back(v < n ? scene.mesh->positions[v] : in.positions[v - n]);
+        const float shade = v < n || in.shade.empty() ? 1.0f : in.shade[v - n];
+        interiorShade.push_back(glm::vec3(shade));  // a linear factor, not a colour
+      }
+      interiorMesh.triangles[t][size_t(k)] = interiorRemap[v];
+    }
+  interior.upload(interiorMesh, interiorShade);  // normals from its own triangles
 }
 
 void SceneRenderer::Impl::drawBackground(const RenderScene& scene) {
@@ -310,9 +342,9 @@ void SceneRenderer::Impl::drawShadedMesh(const RenderScene& scene) {
     glUniform1f(p.uniform("uWireWidth"), scene.wireWidthPixels);
   }
   mesh.draw();
-  if (scene.interior) {
+  if (hasInterior) {
     setMaterial(p, scene.interior->material);
-    mesh.drawInterior();
+    interior.draw();
   }
 }
 
@@ -436,7 +468,7 @@ Status SceneRenderer::drawGeometry(const RenderScene& scene, int width, int heig
         space == NormalSpace::View ? glm::mat3(scene.camera.viewMatrix()) : glm::mat3(1.0f);
     glUniformMatrix3fv(p.uniform("uNormalToOutput"), 1, GL_FALSE, glm::value_ptr(toOutput));
     m.mesh.draw();
-    m.mesh.drawInterior();
+    if (m.hasInterior) m.interior.draw();
     glUseProgram(0);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -4,6 +4,7 @@
 #include <string>
 #include <system_error>
 
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/render/exr_io.h"
 #include "mimic/render/png_io.h"
 #include "mimic/render/scene_view.h"
@@ -50,6 +51,9 @@ Expected<std::unique_ptr<ShotRenderer>> ShotRenderer::create(FrameEvaluator eval
       OffscreenRenderer::create(options.width, options.height, render);
   if (!renderer) return withContext(renderer.error(), "cannot render");
   shot->renderer_ = std::move(*renderer);
+  Expected<MouthCavity> cavity = MouthCavity::create(shot->evaluator_.restMesh());
+  if (!cavity) return cavity.error();
+  shot->cavity_.emplace(std::move(*cavity));
   const float aspect = float(options.width) / float(options.height);
   shot->camera_ = sceneCamera(shot->evaluator_.scene().camera,
                               boundingBox(shot->evaluator_.restMesh().mesh.positions), aspect);
@@ -64,9 +68,8 @@ Status ShotRenderer::renderFrame(int frame, ShotFrame* out) {
 
   RenderScene scene;
   scene.mesh = &mesh_;
-  InteriorSurface mouth;  // behind the lips' opening
-  mouth.triangles = evaluator_.restMesh().mouthTriangles;
-  scene.interior = &mouth;
+  setMouthInterior(*cavity_, mesh_.positions, &mouth_);  // behind the lips' opening
+  scene.interior = &mouth_;
   scene.camera = camera_;
   scene.lights = sceneLights(evaluator_.scene().lights);
   const RenderOutputs outputs = outputsFor(options_.format);

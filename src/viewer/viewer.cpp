@@ -110,8 +110,11 @@ Status Viewer::rebuildFace(bool keepView) {
   if (!rig) return rig.error();
   Expected<WrinkleBulge> bulge = WrinkleBulge::create(rig->restMesh(), document_.mask());
   if (!bulge) return bulge.error();
+  Expected<MouthCavity> cavity = MouthCavity::create(rig->restMesh());
+  if (!cavity) return cavity.error();
   rig_.emplace(std::move(*rig));
   bulge_.emplace(std::move(*bulge));
+  cavity_.emplace(std::move(*cavity));
   mesh_ = rig_->restMesh().mesh;
   restBox_ = boundingBox(mesh_.positions);
   appliedPose_ = ~uint64_t(0);
@@ -317,7 +320,7 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   RenderScene scene;
   scene.mesh = &mesh_;
   InteriorSurface mouth;  // behind the lips' opening
-  mouth.triangles = rig_->restMesh().mouthTriangles;
+  setMouthInterior(*cavity_, mesh_.positions, &mouth);
   scene.interior = &mouth;
   const Aabb box = viewBox();
   const float radius = 0.5f * glm::length(box.size()) + glm::length(camera_.target - box.center());

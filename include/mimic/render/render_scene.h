@@ -8,6 +8,7 @@
 // TriMesh's contract (checkMesh), and `vertexColors` is empty or one entry per vertex.
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@
 #include "mimic/render/camera.h"
 
 namespace mimic {
+
+class MouthCavity;  // mask/mouth_cavity.h
 
 // A 3D polyline drawn as a screen-space ribbon of constant pixel width with round joins.
 struct Polyline {
@@ -64,13 +67,24 @@ struct SkinMaterial {
   float specular = 0.5f;    // scales skin's F0 of about 0.028 (0 = none, 1 = 2x)
 };
 
-// What lies behind an opening of the skin (the mouth's interior): a surface on the mesh's own
-// vertices, drawn with its own material so that it follows the skin around it. The default is
-// the dark, matte red of a mouth cavity in shadow.
+// What lies behind an opening of the skin (the mouth's interior): a surface on the mesh's
+// vertices and vertices of its own (numbered after the mesh's: index mesh vertexCount() + i is
+// positions[i]), drawn with its own material and its own normals (area-weighted over its own
+// triangles, so the lips' edge is shaded as the interior's rim). `shade` multiplies the
+// albedo per own vertex (a linear factor: darker toward the back of a cavity, which no light
+// reaches; the mesh's vertices have 1), and vertex colours are not used. The default is the
+// dark, matte red of a mouth cavity in shadow (MouthCavity, mask/mouth_cavity.h, makes one).
 struct InteriorSurface {
-  std::vector<std::array<uint32_t, 3>> triangles;  // into RenderScene::mesh's vertices
+  std::vector<std::array<uint32_t, 3>> triangles;  // into the mesh's vertices, then its own
+  std::vector<glm::vec3> positions;                // its own vertices, mm
+  std::vector<float> shade;                        // empty (1) or one per own vertex, [0, 1]
   SkinMaterial material{{0.20f, 0.06f, 0.06f}, 0.0f, 0.9f, 0.0f};
 };
+
+// The mouth's cavity (mask/mouth_cavity.h) as the interior behind the lips, placed for the
+// skin at `skin` (the mesh's positions): its triangles, its own vertices and its shade.
+void setMouthInterior(const MouthCavity& cavity, std::span<const glm::vec3> skin,
+                      InteriorSurface* out);
 
 struct RenderScene {
   const TriMesh* mesh = nullptr;  // may be null: only the background and overlays are drawn

@@ -16,11 +16,14 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "mimic/anim/frame_evaluator.h"
 #include "mimic/anim/output_pattern.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/render/camera.h"
 #include "mimic/render/offscreen_renderer.h"
+#include "mimic/render/render_scene.h"
 #include "mimic/util/expected.h"
 
 namespace mimic {
@@ -75,7 +78,9 @@ class ShotRenderer {
   ShotRenderOptions options_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   Camera camera_;
-  TriMesh mesh_;  // the frame's mesh, storage reused
+  TriMesh mesh_;                       // the frame's mesh, storage reused
+  std::optional<MouthCavity> cavity_;  // behind the lips, from the evaluator's rest mesh
+  InteriorSurface mouth_;              // the cavity placed for the frame, storage reused
 };
 
 }  // namespace mimic

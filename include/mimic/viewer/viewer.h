@@ -36,6 +36,7 @@
 #include "mimic/anim/frame_evaluator.h"
 #include "mimic/bulge/wrinkle_bulge.h"
 #include "mimic/geometry/mesh.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/render/scene_renderer.h"
 #include "mimic/sim/face_rig.h"
 #include "mimic/util/expected.h"
@@ -239,6 +240,7 @@ class Viewer {
   ViewerOptions options_;
   std::unique_ptr<SceneRenderer> renderer_;
   std::optional<FaceRig> rig_;
+  std::optional<MouthCavity> cavity_;  // the mouth's interior, behind the lips
   std::optional<WrinkleBulge> bulge_;
   TriMesh mesh_;
   std::vector<double> lastBulgeDepth_;  // mm per wrinkle, from the last bulge pass
