@@ -20,6 +20,9 @@ foreach(src ${MIMIC_TEST_SOURCES})
     MIMIC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     MIMIC_BINARY="$<TARGET_FILE:mimic>"
     MIMIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(MIMIC_SANITIZE)
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/app/sanitizer_defaults.cpp)
+  endif()
   add_dependencies(${name} mimic)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
