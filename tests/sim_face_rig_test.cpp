@@ -156,7 +156,7 @@ TEST(FaceRig, EveryActionMovesSomethingVisibly) {
     float maxMove = 0.0f;
     for (const glm::vec3& v : d) maxMove = std::max(maxMove, glm::length(v));
     EXPECT_GT(maxMove, 1.0f) << id;
-    // jaw_open's chin moves 27 mm: below the mouth opening the skin rides on the mandible.
+    // jaw_open's chin moves 22 mm: below the mouth opening the skin rides on the mandible.
     EXPECT_LT(maxMove, 30.0f) << id;
   }
 }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "mimic/mask/mask_io.h"
 #include "mimic/sim/spring_solver.h"
@@ -250,6 +251,18 @@ TEST(MuscleRig, JawOpeningRotatesTheChinDownAndBack) {
   const glm::dvec3 d = force / kr - (kn / (kr * (kr + kn))) * glm::dot(n, force) * n;
   EXPECT_LT(d.y, -5.0);
   EXPECT_LT(d.z, -5.0);  // the chin swings back toward the neck
+  // Wherever the jaw acts the skin's anchor moves with the bone, so that displacement is the
+  // weight times the bone's turn about the opening axis (computed here with glm), and the axis
+  // lies below the joints (the condyles' forward glide), so the chin goes more down than back.
+  const ActionInfluence::Jaw& j = rig().influence(*rig().find("jaw_open")).jaws.at(0);
+  const auto at = std::find(j.vertices.begin(), j.vertices.end(), chin->vertex);
+  ASSERT_NE(at, j.vertices.end());
+  const double w = j.weights[size_t(at - j.vertices.begin())];
+  EXPECT_GT(w, 0.99);
+  const glm::dvec3 p(face().mesh.positions[chin->vertex]);
+  const glm::dmat3 turn(glm::rotate(glm::dmat4(1.0), j.maxAngle, j.axis));
+  EXPECT_NEAR(glm::length(d - w * (turn * (p - j.pivot) + j.pivot - p)), 0.0, 1e-3);
+  EXPECT_LT(d.y, d.z);
   // Not linear in the amplitude: a rotation.
   std::vector<glm::vec3> f2;
   rig().forces(single("jaw_open", 2.0), f2);
@@ -258,7 +271,8 @@ TEST(MuscleRig, JawOpeningRotatesTheChinDownAndBack) {
 
 TEST(MuscleRig, TheJawStepsAcrossTheMouthOpening) {
   // Between the corners the lower lip rides on the jaw and the upper lip stays: the jaw's
-  // weight steps from 0 to 1 across the slit, and only below it is the skin's anchor carried.
+  // weight steps from 0 to 1 across the slit, and wherever it acts the skin's anchor moves with
+  // the bone (the normal drive is the rest feedback's ratio, 20, times the weight).
   const MaskMesh& m = face();
   ASSERT_TRUE(m.mouth.has_value());
   const ActionInfluence::Jaw& j = rig().influence(*rig().find("jaw_open")).jaws.at(0);
@@ -276,8 +290,12 @@ TEST(MuscleRig, TheJawStepsAcrossTheMouthOpening) {
     EXPECT_GT(lowerW, 0.9) << c;
     EXPECT_NEAR(lowerN, 20.0 * j.stiffness * lowerW, 1e-3 * j.stiffness) << c;
   }
-  // Far beyond the corners, on the cheek, no anchor is carried.
-  EXPECT_EQ(weightOf(m.vertex(m.mouth->firstColumn / 2, m.mouth->row - 4)).second, 0.0);
+  const auto [cheekW, cheekN] = weightOf(m.vertex(m.mouth->firstColumn / 2, m.mouth->row - 4));
+  EXPECT_GT(cheekW, 0.0);
+  EXPECT_NEAR(cheekN, 20.0 * j.stiffness * cheekW, 1e-3 * j.stiffness);
+  // Behind the rami (the mask's far sides: the ear, the neck) the jaw does not act.
+  EXPECT_EQ(weightOf(m.vertex(0, m.mouth->row - 4)).first, 0.0);
+  EXPECT_EQ(weightOf(m.vertex(m.columns - 1, 2)).first, 0.0);
 }
 
 TEST(MuscleRig, ExpressionsResolveToActionAmplitudes) {

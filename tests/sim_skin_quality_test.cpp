@@ -92,9 +92,7 @@ std::vector<ActionFolds> singleActionFolds(double amplitude) {
     amps[a] = amplitude;
     rig.resetToRest();
     EXPECT_TRUE(rig.setAmplitudes(amps).ok());
-    // Past full amplitude the jaw's folds at the sides of the jaw keep creeping, and the
-    // settle stops at its time limit (4 s) instead.
-    EXPECT_TRUE(rig.settle(quick).converged || (id == "jaw_open" && amplitude > 1.0)) << id;
+    EXPECT_TRUE(rig.settle(quick).converged) << id;
     out.push_back({id, turnedOver(rig.restMesh().mesh, rig.positions())});
   }
   return out;
@@ -131,16 +129,11 @@ TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   // Amplitude 2 is twice the full contraction, past what a face does: a muscle may then bunch
   // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
   // own blurred field) and over under 0.1 % of the skin (the worst, mentalis, folds 24 of
-  // 46,432 triangles in the mentolabial groove). jaw_open is the known exception
-  // (docs/muscles.md): 32 degrees of jaw fold the skin at the sides of the jaw and under the
-  // chin (JawOpenPartsTheLipsWithoutFolds); it is held under 1 % here.
+  // 46,432 triangles in the mentolabial groove). jaw_open folds nothing at all
+  // (JawOpenPartsTheLipsWithoutFolds).
   const TriMesh& rest = defaultRig().restMesh().mesh;
   const MuscleRig& muscles = defaultRig().muscles();
   for (const ActionFolds& f : singleActionFolds(2.0)) {
-    if (f.id == "jaw_open") {
-      EXPECT_LT(f.turned.size(), rest.triangles.size() / 100) << f.id;
-      continue;
-    }
     EXPECT_LT(f.turned.size(), rest.triangles.size() / 1000) << f.id;
     const ActionInfluence& inf = muscles.influence(*muscles.find(f.id));
     std::vector<bool> reached(rest.vertexCount(), false);
@@ -157,34 +150,22 @@ TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
 std::vector<glm::vec3> jawOpen(FaceRig& rig, double amplitude) {
   rig.resetToRest();
   EXPECT_TRUE(rig.setAmplitude("jaw_open", amplitude).ok());
-  EXPECT_TRUE(rig.settle().converged || amplitude > 1.0);  // see singleActionFolds
+  EXPECT_TRUE(rig.settle().converged) << amplitude;
   return rig.positions();
 }
 
 // With the mouth opening (mask_tessellation.h) the jaw parts the lips instead of stretching
-// closed ones: at full amplitude (16 degrees of jaw) no triangle turns over on either face.
-// Past it, 24 and 32 degrees of jaw still fold the skin where the jaw's band fades out at the
-// sides of the jaw and along the mask's lower edge under the chin (docs/muscles.md: 202 and
-// 278 triangles on the default face, 119 and 260 on the transferred one, 158/300 and
-// 289/452 before the opening): under 1 % of the skin, and none at the mouth, whose lips now
-// part freely (nothing within 8 grid rows of the slit between the corners' columns).
+// closed ones. About an opening axis below the joints (the condyles' forward glide), with its
+// weight fading gently over the side of the jaw and the skin's anchor moving with the bone, it
+// turns no triangle over on either face at any amplitude a user can set, and the skin comes to
+// rest within settle's 4 s (docs/muscles.md: 202 and 278 triangles on the default face at 1.5
+// and 2, 119 and 260 on the transferred one, creeping past 4 s, about the joints alone).
 TEST(SkinQuality, JawOpenPartsTheLipsWithoutFolds) {
   for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
     const MaskMesh& mm = rig->restMesh();
     ASSERT_TRUE(mm.mouth.has_value());
-    EXPECT_EQ(turnedOver(mm.mesh, jawOpen(*rig, 1.0)).size(), 0u);
-    for (const double amplitude : {1.5, 2.0}) {
-      const std::vector<size_t> turned = turnedOver(mm.mesh, jawOpen(*rig, amplitude));
-      EXPECT_LT(turned.size(), mm.mesh.triangleCount() / 100) << amplitude;
-      size_t atTheMouth = 0;
-      for (size_t t : turned)
-        for (uint32_t v : mm.mesh.triangles[t]) {
-          const int c = int(v) % mm.columns, r = int(v) / mm.columns;
-          atTheMouth += std::abs(r - mm.mouth->row) <= 8 && c >= mm.mouth->firstColumn &&
-                        c <= mm.mouth->lastColumn;
-        }
-      EXPECT_EQ(atTheMouth, 0u) << amplitude;
-    }
+    for (const double amplitude : {1.0, 1.5, kMaxActionAmplitude})
+      EXPECT_EQ(turnedOver(mm.mesh, jawOpen(*rig, amplitude)).size(), 0u) << amplitude;
   }
 }
 

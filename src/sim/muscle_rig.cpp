@@ -34,26 +34,34 @@ struct JawMouth {
   double share(double u) const {
     return 1.0 - smoothstep(0.5, 1.5, std::abs(u - centreU) / halfWidth);
   }
-  // Below the lips, how much of the skin's anchor the mandible carries: the lower lip and the
-  // chin ride on the bone (1 out to 3/4 of the mouth's half-width from its middle), the cheek
-  // beyond slides over the masseter (0 from 2 1/4 half-widths).
-  double carried(double u) const {
-    return 1.0 - smoothstep(0.75, 2.25, std::abs(u - centreU) / halfWidth);
-  }
 };
 
-// The jaw moves the skin below the mouth line: a band across the lips in v, fading laterally.
-// With a mouth opening, between the corners the band becomes a step at the slit: the lower lip
-// rides on the jaw (weight 1) and the upper lip stays (0), the two lips parting; it blends back
-// into the band beyond the corners, where the cheek is one sheet.
-double jawWeight(const MaskZone& z, glm::dvec2 uv, const std::optional<JawMouth>& mouth) {
+// Beyond this fraction of the way from the middle to the ends of the opening axis (in u: the
+// rami, below the joints) the jaw's weight falls to 0, which it reaches a little past them: the
+// skin behind the mandible is the ear's and the neck's, and the mask's far sides must not turn
+// with it (the transferred face's lower corners have sliver triangles that any motion turns).
+constexpr double kJawJointFadeStart = 0.8;
+constexpr double kJawJointFadeEnd = 1.05;
+
+// The jaw moves the skin below the mouth line: a band across the lips in v, fading laterally
+// (gently: the skin over the side of the jaw slides back with the bone, and a steep fade along
+// that slide compresses it into folds), and gone behind the rami. With a mouth opening, between the
+// corners the band becomes a step at the slit: the lower lip rides on the jaw (weight 1) and the
+// upper lip stays (0), the two lips parting; it blends back into the band beyond the corners, where
+// the cheek is one sheet.
+double jawWeight(const ForceField& f, glm::dvec2 uv, const std::optional<JawMouth>& mouth) {
+  const MaskZone& z = f.zone;
   double below = 1.0 - smoothstep(z.centre.y - z.radii.y, z.centre.y + z.radii.y, uv.y);
   if (mouth) {
     const double s = mouth->share(uv.x);
     below = s * (uv.y < mouth->v ? 1.0 : 0.0) + (1.0 - s) * below;
   }
-  const double lateral = std::abs(uv.x - z.centre.x) / z.radii.x;
-  return below * (1.0 - smoothstep(std::max(z.inner, 0.0), 1.0, lateral));
+  const double across = std::abs(uv.x - z.centre.x);
+  const double lateral = 1.0 - smoothstep(std::max(z.inner, 0.0), 1.0, across / z.radii.x);
+  const double joint = std::abs(f.origin.x - z.centre.x);
+  const double behind =
+      joint > 0.0 ? smoothstep(kJawJointFadeStart, kJawJointFadeEnd, across / joint) : 0.0;
+  return below * lateral * (1.0 - behind);
 }
 
 // A linear muscle's zone swept from its centre (at the insertion) toward the origin by the
@@ -270,11 +278,7 @@ class FieldBuilder {
                                rest_.vSamples[size_t(rest_.mouth->row) - 1]);
       mouth = JawMouth{vm, 0.5 * (ur + ul), 0.5 * (ul - ur)};
     }
-    std::vector<double> carried(weight.size(), 0.0);
-    for (size_t i = 0; i < weight.size(); ++i) {
-      weight[i].x = jawWeight(f.zone, node(i).uv, mouth);
-      if (mouth && node(i).uv.y < mouth->v) carried[i] = mouth->carried(node(i).uv.x);
-    }
+    for (size_t i = 0; i < weight.size(); ++i) weight[i].x = jawWeight(f, node(i).uv, mouth);
     // Across the lips the jaw's band is the mouth line itself: blurred along the rows only.
     blurOverGrid(weight, rest_, smoothing_, false);
     for (size_t i = 0; i < rest_.mesh.vertexCount(); ++i) {
@@ -285,7 +289,9 @@ class FieldBuilder {
       j.weights.push_back(float(w));
       j.offsets.push_back(glm::vec3(x.p - j.pivot));
       j.normals.push_back(glm::vec3(x.n));
-      j.normalStiffness.push_back(float(j.stiffness * normalRatio_ * w * carried[i]));
+      // The anchor moves with the bone wherever the jaw acts, so the skin's target is P + w D
+      // whatever its normal (a part-carried anchor made it depend on each node's normal).
+      j.normalStiffness.push_back(float(j.stiffness * normalRatio_ * w));
       centroid += w * x.p;
       total += w;
     }

@@ -348,8 +348,15 @@ MIDLINE_ACTIONS = [
     # The band runs from the upper lip (-60, not moved) to below the mentolabial groove (-84,
     # moved with the bone), so that the closed lips and the chin share the stretch; a band of
     # +-5 mm at the mouth line stretched a few rows of the lips and folded the groove below.
-    ("jaw_open", "masseter", "AU26", "jaw", (112, -28), (-112, -28), (0, -72), (140, 12), 0.0,
-     20.0, 16.0),
+    # The two points are the ends of the opening axis, 47 mm below the joints (-28) on the rami:
+    # the turn about the condyles with their forward glide onto the articular eminence (g mm per
+    # radian) is, to first order in the angle, a turn about an axis g mm lower. About the joints
+    # alone the skin over the side of the jaw slid back with the bone into skin that did not, and
+    # folded from amplitude 1.5. The lateral extent (238, by the metric of the chart's middle)
+    # fades the weight over the whole side of the jaw (at 140 it reached 0 79 mm from the
+    # midline). 17.1 degrees at amplitude 1 part the lips as far as 16 about the joints did.
+    ("jaw_open", "masseter", "AU26", "jaw", (112, -75), (-112, -75), (0, -72), (238, 12), 0.0,
+     20.0, 17.1),
     ("jaw_clench", "masseter", "AU31", "pressure", (96, -70), (96, -70), (96, -70), (16, 20),
      0.3, 500.0, 0.0),
 ]

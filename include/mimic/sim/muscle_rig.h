@@ -24,9 +24,9 @@
 //              short radius, R the zone's long radius in mm)
 //   pucker     F = s w (C + param max(0, n.n_c) n)                  ring + protrusion (n_c the
 //              normal at the ring's centre)
-//   jaw        F = s w_band D + s r c n (n.D),  D = R(axis, amp*param deg)(P-Q) + Q - P
-//              rotation about the TMJ axis (with a mouth opening: w_band steps across the slit,
-//              c the share of the skin's anchor the mandible carries, r = jawNormalRatio)
+//   jaw        F = s w D + s r w n (n.D),  D = R(axis, amp*param deg)(P-Q) + Q - P   about the
+//              opening axis (below the joints: the condyles glide), w a band stepping at a mouth
+//              opening, fading laterally; the anchor moves with the bone (r = jawNormalRatio)
 //   lid        F = -s w g(v) t_v                                    lids close over the eye
 //   line       F = s w (dist/D) T(L(P)-P)/|T(L(P)-P)|              contraction toward a line
 //              (uniform: D the zone centre's distance from the line, at least 2 mm)
@@ -79,11 +79,11 @@ struct ActionInfluence {
 
 struct MuscleRigOptions {
   double fieldSmoothing = kFieldSmoothing;  // mm, in [0, 100]; 0 = the fields as authored
-  // Where the mandible carries the skin's anchor (the lower lip and chin, below a mouth
-  // opening), the jaw drives the skin along its rest normal this many times harder than along
-  // the surface: the rest feedback's own anisotropy (SpringSolverOptions restNormalStiffness /
-  // restStiffness, 400 / 20 by default; FaceRig passes its solver's), so the skin there follows
-  // the bone instead of being held against the tissue it rides on. In [0, 1000].
+  // The jaw moves the skin's anchor with the mandible: it drives the skin along its rest normal
+  // this many times harder than along the surface, the rest feedback's own anisotropy
+  // (SpringSolverOptions restNormalStiffness / restStiffness, 400 / 20 by default; FaceRig
+  // passes its solver's), so the skin follows the bone (its target is P + w D whatever the
+  // normals) instead of being held against the tissue it rides on. In [0, 1000].
   double jawNormalRatio = 20.0;
   Status validate() const;
 };
