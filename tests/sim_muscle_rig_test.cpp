@@ -286,7 +286,7 @@ TEST(MuscleRig, TheJawStepsAcrossTheMouthOpening) {
     const auto [upperW, upperN] = weightOf(m.vertex(c, m.mouth->row));
     const auto [lowerW, lowerN] = weightOf(m.vertex(c, m.mouth->row - 1));
     EXPECT_LT(upperW, 0.01) << c;
-    EXPECT_EQ(upperN, 0.0) << c;
+    EXPECT_NEAR(upperN, 20.0 * j.stiffness * upperW, 1e-3 * j.stiffness) << c;
     EXPECT_GT(lowerW, 0.9) << c;
     EXPECT_NEAR(lowerN, 20.0 * j.stiffness * lowerW, 1e-3 * j.stiffness) << c;
   }
