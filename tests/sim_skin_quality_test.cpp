@@ -106,16 +106,17 @@ TEST(SkinQuality, EverySingleActionAtFullAmplitudeTurnsNoTriangleOver) {
   for (const ActionFolds& f : folds) EXPECT_EQ(f.turned.size(), 0u) << f.id;
 }
 
-TEST(SkinQuality, ZygomaticMajorAndNasalisFoldNothingPastFullAmplitude) {
+TEST(SkinQuality, TheZygomaticsAndNasalisFoldNothingPastFullAmplitude) {
   // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
-  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, nasalis 16 at 2 beside the
-  // stiff nasal dorsum; docs/muscles.md). Now the pull falls evenly along the whole muscle and
-  // toward the line, and nothing turns over up to the largest amplitude a user can set.
+  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, zygomatic minor 16 at 2
+  // above it, nasalis 16 at 2 beside the stiff nasal dorsum; docs/muscles.md). Now the pull
+  // falls evenly along the whole muscle and toward the line, and nothing turns over up to the
+  // largest amplitude a user can set.
   FaceRig& rig = defaultRig();
   SettleOptions quick;
   quick.speedTolerance = 0.2;
   quick.frameTime = 1.0f / 30.0f;
-  for (const char* id : {"zygomatic_major_l", "nasalis_l"})
+  for (const char* id : {"zygomatic_major_l", "zygomatic_minor_l", "nasalis_l"})
     for (const double amplitude : {1.5, kMaxActionAmplitude}) {
       std::vector<double> amps(rig.muscles().actionCount(), 0.0);
       amps[*rig.muscles().find(id)] = amplitude;

@@ -318,8 +318,12 @@ ACTIONS = [
      (16, -43), (9, 11), 0.3, 200.0, 0.0),
     ("levator_labii", "levator_labii", "AU10", "linear", (28, -20), (14, -57), (14, -56),
      (11, 8), 0.3, 200.0, 0.0),
-    ("zygomatic_minor", "zygomatic_minor", "AU11", "linear", (50, -20), (20, -58), (21, -57),
-     (10, 8), 0.3, 200.0, 0.0),
+    # Zygomatic minor, swept to its origin as zygomatic major, with its zone centred 4 mm
+    # lateral of the insertion, on the groove where the upper lip meets the cheek: centred on
+    # the insertion, the zone's fall-off lay on that groove and compressed it until it folded
+    # (16 triangles at amplitude 2). Strength 190 moves the insertion as far at amplitude 1.
+    ("zygomatic_minor", "zygomatic_minor", "AU11", "linear", (50, -20), (20, -58), (24, -57),
+     (10, 8), 0.3, 190.0, 1.0),
     # Zygomatic major's zone is swept along the whole muscle to its origin (param 1, the pull
     # falling linearly from the insertion to the zygoma): around the insertion alone, its
     # fall-off compressed the few millimetres of skin just lateral of the mouth corner and folded
