@@ -106,26 +106,41 @@ TEST(SkinQuality, EverySingleActionAtFullAmplitudeTurnsNoTriangleOver) {
   for (const ActionFolds& f : folds) EXPECT_EQ(f.turned.size(), 0u) << f.id;
 }
 
-TEST(SkinQuality, TheZygomaticsAndNasalisFoldNothingPastFullAmplitude) {
-  // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
-  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, zygomatic minor 16 at 2
-  // above it, nasalis 16 at 2 beside the stiff nasal dorsum; docs/muscles.md). Now the pull
-  // falls evenly along the whole muscle and toward the line, and nothing turns over up to the
-  // largest amplitude a user can set.
-  FaceRig& rig = defaultRig();
-  SettleOptions quick;
+// `id` alone on `rig`, settled at `amplitude`: the triangles it turns over.
+std::vector<size_t> foldsOf(FaceRig& rig, const std::string& id, double amplitude) {
+  SettleOptions quick;  // as singleActionFolds
   quick.speedTolerance = 0.2;
   quick.frameTime = 1.0f / 30.0f;
-  for (const char* id : {"zygomatic_major_l", "zygomatic_minor_l", "nasalis_l"})
-    for (const double amplitude : {1.5, kMaxActionAmplitude}) {
-      std::vector<double> amps(rig.muscles().actionCount(), 0.0);
-      amps[*rig.muscles().find(id)] = amplitude;
-      rig.resetToRest();
-      ASSERT_TRUE(rig.setAmplitudes(amps).ok());
-      EXPECT_TRUE(rig.settle(quick).converged) << id;
-      EXPECT_EQ(turnedOver(rig.restMesh().mesh, rig.positions()).size(), 0u)
-          << id << " at " << amplitude;
-    }
+  std::vector<double> amps(rig.muscles().actionCount(), 0.0);
+  amps[*rig.muscles().find(id)] = amplitude;
+  rig.resetToRest();
+  EXPECT_TRUE(rig.setAmplitudes(amps).ok());
+  EXPECT_TRUE(rig.settle(quick).converged) << id;
+  return turnedOver(rig.restMesh().mesh, rig.positions());
+}
+
+TEST(SkinQuality, TheCheekAndNoseMusclesFoldNothingPastFullAmplitude) {
+  // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
+  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, zygomatic minor 16 at 2
+  // above it, nasalis 16 at 2 beside the stiff nasal dorsum, levator labii alaeque nasi 4 and
+  // 8 above the nose wing; docs/muscles.md). Now the pull falls evenly along the whole muscle
+  // and toward the nasal bridge, and nothing turns over up to the largest amplitude a user can
+  // set.
+  for (const char* id :
+       {"zygomatic_major_l", "zygomatic_minor_l", "nasalis_l", "levator_labii_alaeque_l"})
+    for (const double amplitude : {1.5, kMaxActionAmplitude})
+      EXPECT_EQ(foldsOf(defaultRig(), id, amplitude).size(), 0u) << id << " at " << amplitude;
+}
+
+TEST(SkinQuality, TheNoseMusclesFoldNothingAtTwiceFullAmplitudeOnATransferredFace) {
+  // The broad face's nodes carry more skin each, so the same field moves it 1.2-1.4 times as
+  // far: nasalis folded 14 and 12 triangles there at amplitude 2 (the line inside the stiff
+  // dorsum), levator labii alaeque nasi 11 and 6, zygomatic minor 20. The face is not
+  // symmetric, so both sides; zygomatic minor's right side still turns one triangle over.
+  for (const char* id : {"nasalis_l", "nasalis_r", "levator_labii_alaeque_l",
+                         "levator_labii_alaeque_r", "zygomatic_minor_l"})
+    EXPECT_EQ(foldsOf(transferredRig(), id, kMaxActionAmplitude).size(), 0u) << id;
+  EXPECT_LE(foldsOf(transferredRig(), "zygomatic_minor_r", kMaxActionAmplitude).size(), 1u);
 }
 
 TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {

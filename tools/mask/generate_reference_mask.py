@@ -308,14 +308,23 @@ ACTIONS = [
      (32, 0), (34, 28), 0.0, 260.0, 0.0),
     ("orbicularis_oculi_palpebral", "orbicularis_oculi", "AU7", "lid", (32, 0), (32, 0),
      (32, 0), (17, 12), 0.25, 160.0, 0.3),
-    # The skin beside the nasal bridge bunches toward a line on its own side of the nose. The
+    # The skin of the side of the nose bunches toward the nasal bridge, where the transverse
+    # nasalis's aponeurosis joins its fellow of the other side: the line is the midline. The
     # zone is centred on the side of the nose, lateral of the stiff dorsum (the nose's skin zone
     # reaches 9 mm from the midline): centred at 12 mm it pressed the soft skin against the
-    # stiff and folded it at their boundary (16 triangles at amplitude 2).
-    ("nasalis", "nasalis", "AU39", "line", (6, -8), (6, -40), (15, -27), (9, 14), 0.3, 150.0,
+    # stiff and folded it at their boundary (16 triangles at amplitude 2). With the line 6 mm
+    # out, inside the stiff zone, the dorsum between them was barely pulled and held while the
+    # side of the nose moved as a block, and the soft skin between them folded (14 triangles on
+    # the transferred face at amplitude 2). Strength 137 moves the zone centre as far at 1.
+    ("nasalis", "nasalis", "AU39", "line", (0, -8), (0, -40), (15, -27), (9, 14), 0.3, 137.0,
      0.0),
+    # Levator labii superioris alaeque nasi is swept along the whole muscle to its origin beside
+    # the nasion (param 1) and its zone centred at the insertion's height: around the insertion
+    # alone, its fall-off lay on the concave junction above the nose wing, and the wing's skin
+    # was pushed up its slope into it (4 and 8 triangles at amplitudes 1.5 and 2). Strength 155
+    # lifts the nose wing as far at amplitude 1.
     ("levator_labii_alaeque", "levator_labii_alaeque", "AU9", "linear", (9, 4), (18, -46),
-     (16, -43), (9, 11), 0.3, 200.0, 0.0),
+     (16, -46), (9, 11), 0.3, 155.0, 1.0),
     ("levator_labii", "levator_labii", "AU10", "linear", (28, -20), (14, -57), (14, -56),
      (11, 8), 0.3, 200.0, 0.0),
     # Zygomatic minor, swept to its origin as zygomatic major, with its zone centred 4 mm
