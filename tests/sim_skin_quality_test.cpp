@@ -92,9 +92,7 @@ std::vector<ActionFolds> singleActionFolds(double amplitude) {
     amps[a] = amplitude;
     rig.resetToRest();
     EXPECT_TRUE(rig.setAmplitudes(amps).ok());
-    // Past full amplitude the jaw's folds at the sides of the jaw keep creeping, and the
-    // settle stops at its time limit (4 s) instead.
-    EXPECT_TRUE(rig.settle(quick).converged || (id == "jaw_open" && amplitude > 1.0)) << id;
+    EXPECT_TRUE(rig.settle(quick).converged) << id;
     out.push_back({id, turnedOver(rig.restMesh().mesh, rig.positions())});
   }
   return out;
@@ -106,41 +104,52 @@ TEST(SkinQuality, EverySingleActionAtFullAmplitudeTurnsNoTriangleOver) {
   for (const ActionFolds& f : folds) EXPECT_EQ(f.turned.size(), 0u) << f.id;
 }
 
-TEST(SkinQuality, ZygomaticMajorAndNasalisFoldNothingPastFullAmplitude) {
-  // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
-  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, nasalis 16 at 2 beside the
-  // stiff nasal dorsum; docs/muscles.md). Now the pull falls evenly along the whole muscle and
-  // toward the line, and nothing turns over up to the largest amplitude a user can set.
-  FaceRig& rig = defaultRig();
-  SettleOptions quick;
+// `id` alone on `rig`, settled at `amplitude`: the triangles it turns over.
+std::vector<size_t> foldsOf(FaceRig& rig, const std::string& id, double amplitude) {
+  SettleOptions quick;  // as singleActionFolds
   quick.speedTolerance = 0.2;
   quick.frameTime = 1.0f / 30.0f;
-  for (const char* id : {"zygomatic_major_l", "nasalis_l"})
-    for (const double amplitude : {1.5, kMaxActionAmplitude}) {
-      std::vector<double> amps(rig.muscles().actionCount(), 0.0);
-      amps[*rig.muscles().find(id)] = amplitude;
-      rig.resetToRest();
-      ASSERT_TRUE(rig.setAmplitudes(amps).ok());
-      EXPECT_TRUE(rig.settle(quick).converged) << id;
-      EXPECT_EQ(turnedOver(rig.restMesh().mesh, rig.positions()).size(), 0u)
-          << id << " at " << amplitude;
-    }
+  std::vector<double> amps(rig.muscles().actionCount(), 0.0);
+  amps[*rig.muscles().find(id)] = amplitude;
+  rig.resetToRest();
+  EXPECT_TRUE(rig.setAmplitudes(amps).ok());
+  EXPECT_TRUE(rig.settle(quick).converged) << id;
+  return turnedOver(rig.restMesh().mesh, rig.positions());
+}
+
+TEST(SkinQuality, TheCheekAndNoseMusclesFoldNothingPastFullAmplitude) {
+  // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
+  // (zygomatic major 24 and 32 triangles lateral of the mouth corner, zygomatic minor 16 at 2
+  // above it, nasalis 16 at 2 beside the stiff nasal dorsum, levator labii alaeque nasi 4 and
+  // 8 above the nose wing; docs/muscles.md). Now the pull falls evenly along the whole muscle
+  // and toward the nasal bridge, and nothing turns over up to the largest amplitude a user can
+  // set.
+  for (const char* id :
+       {"zygomatic_major_l", "zygomatic_minor_l", "nasalis_l", "levator_labii_alaeque_l"})
+    for (const double amplitude : {1.5, kMaxActionAmplitude})
+      EXPECT_EQ(foldsOf(defaultRig(), id, amplitude).size(), 0u) << id << " at " << amplitude;
+}
+
+TEST(SkinQuality, TheNoseMusclesFoldNothingAtTwiceFullAmplitudeOnATransferredFace) {
+  // The broad face's nodes carry more skin each, so the same field moves it 1.2-1.4 times as
+  // far: nasalis folded 14 and 12 triangles there at amplitude 2 (the line inside the stiff
+  // dorsum), levator labii alaeque nasi 11 and 6, zygomatic minor 20. The face is not
+  // symmetric, so both sides; zygomatic minor's right side still turns one triangle over.
+  for (const char* id : {"nasalis_l", "nasalis_r", "levator_labii_alaeque_l",
+                         "levator_labii_alaeque_r", "zygomatic_minor_l"})
+    EXPECT_EQ(foldsOf(transferredRig(), id, kMaxActionAmplitude).size(), 0u) << id;
+  EXPECT_LE(foldsOf(transferredRig(), "zygomatic_minor_r", kMaxActionAmplitude).size(), 1u);
 }
 
 TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   // Amplitude 2 is twice the full contraction, past what a face does: a muscle may then bunch
   // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
   // own blurred field) and over under 0.1 % of the skin (the worst, mentalis, folds 24 of
-  // 46,432 triangles in the mentolabial groove). jaw_open is the known exception
-  // (docs/muscles.md): 32 degrees of jaw fold the skin at the sides of the jaw and under the
-  // chin (JawOpenPartsTheLipsWithoutFolds); it is held under 1 % here.
+  // 46,432 triangles in the mentolabial groove). jaw_open folds nothing at all
+  // (JawOpenPartsTheLipsWithoutFolds).
   const TriMesh& rest = defaultRig().restMesh().mesh;
   const MuscleRig& muscles = defaultRig().muscles();
   for (const ActionFolds& f : singleActionFolds(2.0)) {
-    if (f.id == "jaw_open") {
-      EXPECT_LT(f.turned.size(), rest.triangles.size() / 100) << f.id;
-      continue;
-    }
     EXPECT_LT(f.turned.size(), rest.triangles.size() / 1000) << f.id;
     const ActionInfluence& inf = muscles.influence(*muscles.find(f.id));
     std::vector<bool> reached(rest.vertexCount(), false);
@@ -157,34 +166,22 @@ TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
 std::vector<glm::vec3> jawOpen(FaceRig& rig, double amplitude) {
   rig.resetToRest();
   EXPECT_TRUE(rig.setAmplitude("jaw_open", amplitude).ok());
-  EXPECT_TRUE(rig.settle().converged || amplitude > 1.0);  // see singleActionFolds
+  EXPECT_TRUE(rig.settle().converged) << amplitude;
   return rig.positions();
 }
 
 // With the mouth opening (mask_tessellation.h) the jaw parts the lips instead of stretching
-// closed ones: at full amplitude (16 degrees of jaw) no triangle turns over on either face.
-// Past it, 24 and 32 degrees of jaw still fold the skin where the jaw's band fades out at the
-// sides of the jaw and along the mask's lower edge under the chin (docs/muscles.md: 202 and
-// 278 triangles on the default face, 119 and 260 on the transferred one, 158/300 and
-// 289/452 before the opening): under 1 % of the skin, and none at the mouth, whose lips now
-// part freely (nothing within 8 grid rows of the slit between the corners' columns).
+// closed ones. About an opening axis below the joints (the condyles' forward glide), with its
+// weight fading gently over the side of the jaw and the skin's anchor moving with the bone, it
+// turns no triangle over on either face at any amplitude a user can set, and the skin comes to
+// rest within settle's 4 s (docs/muscles.md: 202 and 278 triangles on the default face at 1.5
+// and 2, 119 and 260 on the transferred one, creeping past 4 s, about the joints alone).
 TEST(SkinQuality, JawOpenPartsTheLipsWithoutFolds) {
   for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
     const MaskMesh& mm = rig->restMesh();
     ASSERT_TRUE(mm.mouth.has_value());
-    EXPECT_EQ(turnedOver(mm.mesh, jawOpen(*rig, 1.0)).size(), 0u);
-    for (const double amplitude : {1.5, 2.0}) {
-      const std::vector<size_t> turned = turnedOver(mm.mesh, jawOpen(*rig, amplitude));
-      EXPECT_LT(turned.size(), mm.mesh.triangleCount() / 100) << amplitude;
-      size_t atTheMouth = 0;
-      for (size_t t : turned)
-        for (uint32_t v : mm.mesh.triangles[t]) {
-          const int c = int(v) % mm.columns, r = int(v) / mm.columns;
-          atTheMouth += std::abs(r - mm.mouth->row) <= 8 && c >= mm.mouth->firstColumn &&
-                        c <= mm.mouth->lastColumn;
-        }
-      EXPECT_EQ(atTheMouth, 0u) << amplitude;
-    }
+    for (const double amplitude : {1.0, 1.5, kMaxActionAmplitude})
+      EXPECT_EQ(turnedOver(mm.mesh, jawOpen(*rig, amplitude)).size(), 0u) << amplitude;
   }
 }
 
