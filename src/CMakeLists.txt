@@ -18,7 +18,7 @@ target_link_libraries(mimic_core
 set_target_properties(mimic_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The spring solver's sweep, once per instruction set, chosen at run time. No FMA contraction in
 # any of them: every kernel must round exactly as the portable one does (same bits everywhere).
-set_source_files_properties(sim/spring_sweep_portable.cpp sim/spring_solver.cpp
+set_source_files_properties(sim/spring_sweep_portable.cpp sim/spring_solver.cpp sim/spring_hinges.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_source_files_properties(sim/spring_sweep_avx2.cpp

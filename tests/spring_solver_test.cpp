@@ -41,6 +41,23 @@ SpringSolver makeSolver(const TriMesh& mesh, SpringModelOptions mo = {},
   return SpringSolver(std::move(model).value(), so);
 }
 
+// The interior edges (two triangles) whose ends both pass `keep`, each once.
+template <typename Keep>
+std::vector<std::array<uint32_t, 2>> interiorEdges(const TriMesh& mesh, Keep keep) {
+  std::vector<std::array<uint32_t, 2>> all, out;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      all.push_back({std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])});
+  std::sort(all.begin(), all.end());
+  for (size_t i = 0; i + 1 < all.size(); ++i)
+    if (all[i] == all[i + 1] && keep(all[i][0]) && keep(all[i][1])) out.push_back(all[i]);
+  return out;
+}
+
+std::vector<std::array<uint32_t, 2>> interiorEdges(const TriMesh& mesh) {
+  return interiorEdges(mesh, [](uint32_t) { return true; });
+}
+
 TEST(SpringModel, OneSpringPerEdgePlusOneBendingSpringPerInteriorEdge) {
   const int c = 7, r = 5;
   const SpringModel m = *buildSpringModel(grid(c, r));
@@ -77,11 +94,16 @@ TEST(SpringModel, RejectsBadInput) {
 
 TEST(SpringSolver, ZeroForceLeavesTheFaceExactlyAtRest) {
   const TriMesh mesh = grid(20, 15);
-  SpringSolver solver = makeSolver(mesh);
-  for (int f = 0; f < 30; ++f) solver.advance(1.0f / 30.0f);
-  const auto p = solver.positions();
-  for (size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p[i], mesh.positions[i]) << i;
-  EXPECT_EQ(solver.kineticEnergy(), 0.0);
+  SpringModelOptions hinged;
+  hinged.hingeEdges = interiorEdges(mesh);
+  for (const SpringModelOptions& mo : {SpringModelOptions{}, hinged}) {
+    SpringSolver solver = makeSolver(mesh, mo);
+    for (int f = 0; f < 30; ++f) solver.advance(1.0f / 30.0f);
+    const auto p = solver.positions();
+    for (size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p[i], mesh.positions[i]) << i;
+    EXPECT_EQ(solver.kineticEnergy(), 0.0);
+    EXPECT_EQ(solver.springEnergy(), 0.0);
+  }
 }
 
 // eq. 9 stepped the plain way, in double, straight from the model: forces summed over all
@@ -244,23 +266,29 @@ TEST(SpringSolver, FusedStepsGiveTheBitsOfSeparateSteps) {
     f[i] = 30.0f * glm::vec3(u(rng), u(rng), u(rng));
     p[i] += 0.3f * glm::vec3(u(rng), u(rng), u(rng));
   }
-  SpringSolver fused = makeSolver(mesh, mo), separate = makeSolver(mesh, mo);
-  for (SpringSolver* s : {&fused, &separate}) {
-    ASSERT_TRUE(s->setExternalForces(f).ok());
-    ASSERT_TRUE(s->setPositions(p).ok());
+  // And with hinges on a band across the first component (their pass waits for the step
+  // before to have integrated all their vertices).
+  SpringModelOptions hinged = mo;
+  hinged.hingeEdges = interiorEdges(mesh, [](uint32_t v) { return v >= 20 * 61 && v < 26 * 61; });
+  for (const SpringModelOptions& options : {mo, hinged}) {
+    SpringSolver fused = makeSolver(mesh, options), separate = makeSolver(mesh, options);
+    for (SpringSolver* s : {&fused, &separate}) {
+      ASSERT_TRUE(s->setExternalForces(f).ok());
+      ASSERT_TRUE(s->setPositions(p).ok());
+    }
+    const float dt = fused.stableTimeStep();
+    for (int count : {1, 2, 3, 4, 5, 7, 9}) {
+      fused.step(dt, count);
+      for (int k = 0; k < count; ++k) separate.step(dt);
+      ASSERT_EQ(fused.state(), separate.state()) << count << " steps";
+    }
+    EXPECT_GT(fused.kineticEnergy(), 0.0);  // it really moved
+    // advance() uses the fused steps: the same bits as its substeps one by one.
+    const StepSummary frame = fused.advance(1.0f / 24.0f);
+    ASSERT_GT(frame.substeps, 4);
+    for (int k = 0; k < frame.substeps; ++k) separate.step(frame.substep);
+    EXPECT_EQ(fused.state(), separate.state());
   }
-  const float dt = fused.stableTimeStep();
-  for (int count : {1, 2, 3, 4, 5, 7, 9}) {
-    fused.step(dt, count);
-    for (int k = 0; k < count; ++k) separate.step(dt);
-    ASSERT_EQ(fused.state(), separate.state()) << count << " steps";
-  }
-  EXPECT_GT(fused.kineticEnergy(), 0.0);  // it really moved
-  // advance() uses the fused steps: the same bits as its substeps one by one.
-  const StepSummary frame = fused.advance(1.0f / 24.0f);
-  ASSERT_GT(frame.substeps, 4);
-  for (int k = 0; k < frame.substeps; ++k) separate.step(frame.substep);
-  EXPECT_EQ(fused.state(), separate.state());
 }
 
 TEST(SpringSolver, ThreadsGiveTheBitsOfOneThread) {
@@ -275,10 +303,16 @@ TEST(SpringSolver, ThreadsGiveTheBitsOfOneThread) {
     f[i] = 40.0f * glm::vec3(u(rng), u(rng), u(rng));
     p[i] += 0.4f * glm::vec3(u(rng), u(rng), u(rng));
   }
+  // With hinges on a band of the grid, whose pass each thread runs for its own step.
+  SpringModelOptions mo;
+  mo.hingeEdges = interiorEdges(mesh, [&](uint32_t v) {
+    const float y = mesh.positions[v].y;
+    return y > 30.0f && y < 42.0f;
+  });
   const auto solver = [&](int threads) {
     SpringSolverOptions so;
     so.threads = threads;
-    SpringSolver s = makeSolver(mesh, {}, so);
+    SpringSolver s = makeSolver(mesh, mo, so);
     EXPECT_TRUE(s.setExternalForces(f).ok());
     EXPECT_TRUE(s.setPositions(p).ok());
     return s;
@@ -536,6 +570,144 @@ TEST(SpringSolver, ResultDoesNotDependOnTheMeshVertexOrder) {
   }
   const auto pa = a.positions(), pb = b.positions();
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_LT(glm::length(pa[i] - pb[perm[i]]), 1e-3f);
+}
+
+// Hinges (SpringModelOptions::hingeEdges): the signed bending energy 1/2 k (theta - theta0)^2.
+
+TEST(SpringModel, HingesTakeInteriorEdgesWithTheirWingsInTriangleOrder) {
+  const TriMesh mesh = grid(7, 5);
+  SpringModelOptions mo;
+  mo.hingeEdges = interiorEdges(mesh);
+  const SpringModel m = *buildSpringModel(mesh, mo);
+  ASSERT_EQ(m.hingeCount(), mo.hingeEdges.size());
+  ASSERT_EQ(m.hingeFloor.size(), 2 * m.hingeCount());
+  const auto runs = [&](uint32_t p, uint32_t q, uint32_t w) {  // a triangle p -> q -> w
+    for (const auto& t : mesh.triangles)
+      for (int k = 0; k < 3; ++k)
+        if (t[k] == p && t[(k + 1) % 3] == q && t[(k + 2) % 3] == w) return true;
+    return false;
+  };
+  for (size_t h = 0; h < m.hingeCount(); ++h) {
+    std::array<uint32_t, 4> v;
+    for (int k = 0; k < 4; ++k) v[k] = m.order[m.hinges[h][k]];
+    EXPECT_TRUE(runs(v[0], v[1], v[2])) << h;
+    EXPECT_TRUE(runs(v[1], v[0], v[3])) << h;
+    EXPECT_FLOAT_EQ(m.hingeStiffness[h], mo.hingeStiffness);
+  }
+  SpringModelOptions bad;
+  bad.hingeEdges = {{0, 1}};  // the grid's border: one triangle
+  Expected<SpringModel> border = buildSpringModel(mesh, bad);
+  ASSERT_FALSE(border.ok());
+  EXPECT_NE(border.error().message.find("hinge edge (0, 1)"), std::string::npos);
+  bad.hingeEdges = {{0, 20}};  // not an edge
+  EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+  bad.hingeEdges = {{3, 99}};
+  EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+  bad = mo;
+  bad.hingeStiffness = -1.0f;
+  EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+}
+
+// The step's hinge forces against the energy the solver reports, differentiated numerically:
+// with every other force off (no springs, no rest feedback, no damping), one step from rest
+// velocity gives v = dt F / m.
+TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
+  const TriMesh mesh = grid(6, 5);
+  SpringModelOptions mo;
+  mo.edgeStiffness = mo.bendStiffness = 0.0f;
+  mo.hingeEdges = interiorEdges(mesh);
+  mo.hingeStiffness = 50.0f;
+  SpringSolverOptions so;
+  so.restStiffness = so.restNormalStiffness = so.damping = 0.0f;
+  SpringSolver solver = makeSolver(mesh, mo, so);
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<glm::vec3> p = mesh.positions;
+  for (glm::vec3& q : p) q += glm::vec3(0.3f * u(rng), 0.3f * u(rng), 0.8f * u(rng));
+  const auto energyAt = [&](const std::vector<glm::vec3>& q) {
+    EXPECT_TRUE(solver.setPositions(q).ok());
+    return solver.springEnergy();
+  };
+  ASSERT_GT(energyAt(p), 1.0);
+  ASSERT_TRUE(
+      solver.setState({solver.state().position, std::vector<float>(3 * mesh.vertexCount(), 0.0f)})
+          .ok());
+  const float dt = 1e-4f;
+  solver.step(dt);
+  const SpringState after = solver.state();
+  const SpringModel& m = solver.model();
+  double largest = 0.0, worst = 0.0;
+  for (size_t i = 0; i < m.vertexCount(); ++i) {
+    const uint32_t v = m.order[i];
+    for (int c = 0; c < 3; ++c) {
+      const double force = double(after.velocity[3 * i + size_t(c)]) * m.mass[i] / dt;
+      std::vector<glm::vec3> plus = p, minus = p;
+      const float h = 1e-3f;
+      plus[v][c] += h;
+      minus[v][c] -= h;
+      const double numeric =
+          -(energyAt(plus) - energyAt(minus)) / (double(plus[v][c]) - double(minus[v][c]));
+      largest = std::max(largest, std::abs(numeric));
+      worst = std::max(worst, std::abs(force - numeric));
+    }
+  }
+  EXPECT_GT(largest, 10.0);
+  EXPECT_LT(worst, 2e-3 * largest);
+}
+
+// Two triangles creased by theta0 about their shared edge, and the same crease folded the other
+// way (the wings mirrored through the edge's plane): every spring has its rest length in both,
+// so only the hinge tells them apart, by 1/2 k (2 theta0)^2, and it unfolds the second.
+TEST(SpringSolver, AHingeTellsACreaseFromTheSameCreaseFoldedTheOtherWay) {
+  TriMesh mesh;
+  mesh.positions = {{0, 0, 0}, {0, 2, 0}, {-1.5f, 1, 0.6f}, {1.5f, 1, 0.6f}};
+  mesh.triangles = {{0, 1, 2}, {1, 0, 3}};
+  const glm::vec3 nA =
+      glm::cross(mesh.positions[1] - mesh.positions[0], mesh.positions[2] - mesh.positions[0]);
+  const glm::vec3 nB =
+      glm::cross(mesh.positions[3] - mesh.positions[0], mesh.positions[1] - mesh.positions[0]);
+  const double theta0 = std::acos(glm::dot(nA, nB) / (glm::length(nA) * glm::length(nB)));
+  ASSERT_GT(theta0, 0.5);
+  SpringModelOptions mo;
+  mo.hingeStiffness = 30.0f;
+  SpringSolverOptions so;
+  so.restStiffness = so.restNormalStiffness = 0.0f;
+  std::vector<glm::vec3> folded = mesh.positions;
+  folded[2].z = folded[3].z = -0.6f;
+  for (const bool hinge : {false, true}) {
+    mo.hingeEdges.clear();
+    if (hinge) mo.hingeEdges = {{0, 1}};
+    SpringSolver s = makeSolver(mesh, mo, so);
+    ASSERT_TRUE(s.setPositions(folded).ok());
+    const double expected = hinge ? 0.5 * mo.hingeStiffness * (2 * theta0) * (2 * theta0) : 0.0;
+    EXPECT_NEAR(s.springEnergy(), expected, 1e-4 * (1.0 + expected)) << hinge;
+    for (int f = 0; f < 120; ++f) s.advance(1.0f / 30.0f);
+    const std::vector<glm::vec3> q = s.positions();
+    // Unfolded: the wings are on the side of their rest crease again (the sheet may have moved
+    // as a whole, nothing ties it down here).
+    const float side = glm::dot(glm::cross(q[1] - q[0], q[2] - q[0]), q[3] - q[0]);
+    const float restSide = glm::dot(nA, mesh.positions[3] - mesh.positions[0]);
+    if (hinge) {
+      EXPECT_GT(side * restSide, 0.0f);
+      EXPECT_LT(s.springEnergy(), 1e-3 * expected);
+    } else {
+      EXPECT_LT(side * restSide, 0.0f);  // the bending springs keep it folded the other way
+    }
+  }
+}
+
+// Hinges would raise the stiffest node's bound; their nodes get the mass that keeps the step
+// (the statics do not change), and without mass scaling the step shrinks to stay stable.
+TEST(SpringSolver, HingesKeepTheTimeStepWithMassScaling) {
+  const TriMesh mesh = grid(12, 10);
+  SpringModelOptions hinged;
+  hinged.hingeEdges = interiorEdges(mesh);
+  hinged.hingeStiffness = 400.0f;
+  SpringModelOptions unscaled = hinged;
+  unscaled.scaleMassWithStiffness = false;
+  const float plain = makeSolver(mesh).stableTimeStep();
+  EXPECT_GE(makeSolver(mesh, hinged).stableTimeStep(), 0.999f * plain);
+  EXPECT_LT(makeSolver(mesh, unscaled).stableTimeStep(), 0.9f * plain);
 }
 
 }  // namespace

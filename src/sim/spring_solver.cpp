@@ -9,6 +9,7 @@
 #include <numeric>
 #include <thread>
 
+#include "spring_hinges.h"
 #include "spring_sweep.h"
 
 namespace mimic {
@@ -135,6 +136,41 @@ SimdKernel resolve(SimdKernel kernel) {
   return SimdKernel::kPortable;
 }
 
+// The hinges of options.hingeEdges, in the model's vertex order, with their rest angles.
+template <typename Scale>
+Status addHinges(const TriMesh& mesh, const SpringModelOptions& o, const Scale& scale,
+                 SpringModel& m) {
+  if (o.hingeEdges.empty()) return {};
+  Expected<std::vector<std::array<uint32_t, 4>>> wings = hinges::orientHinges(mesh, o.hingeEdges);
+  if (!wings) return wings.error();
+  const auto at = [&](uint32_t v) { return &mesh.positions[v].x; };
+  for (const std::array<uint32_t, 4>& h : *wings) {
+    const std::array<float, 2> areas = hinges::wingAreas2(at(h[0]), at(h[1]), at(h[2]), at(h[3]));
+    m.hinges.push_back({m.inverse[h[0]], m.inverse[h[1]], m.inverse[h[2]], m.inverse[h[3]]});
+    m.hingeStiffness.push_back(o.hingeStiffness * 0.5f * (scale(h[0]) + scale(h[1])));
+    m.hingeRestAngle.push_back(hinges::dihedralAngle(at(h[0]), at(h[1]), at(h[2]), at(h[3])));
+    m.hingeFloor.push_back(0.01f * areas[0]);
+    m.hingeFloor.push_back(0.01f * areas[1]);
+  }
+  return {};
+}
+
+// The hinges' part of each node's stiffness bound at rest (hinges::addRowSums), added to `out`.
+void hingeRowSums(const SpringModel& m, std::vector<double>& out) {
+  std::vector<float> x(4 * m.vertexCount(), 0.0f);
+  for (size_t i = 0; i < m.vertexCount(); ++i) {
+    x[4 * i] = m.restX[i];
+    x[4 * i + 1] = m.restY[i];
+    x[4 * i + 2] = m.restZ[i];
+  }
+  std::vector<uint32_t> ends;
+  for (const std::array<uint32_t, 4>& h : m.hinges)
+    for (uint32_t v : h) ends.push_back(4 * v);
+  const hinges::HingeView view{ends.data(), m.hingeStiffness.data(), m.hingeRestAngle.data(),
+                               m.hingeFloor.data(), m.hingeCount()};
+  hinges::addRowSums(view, x.data(), out);
+}
+
 }  // namespace
 
 // Steps spread over threads: thread k runs steps k, k + T, k + 2T, ... of a job, each step
@@ -209,9 +245,10 @@ class SpringSolver::StepThreads {
       const Slot& previous = slots_[size_t((t - 2 + T) % T)];
       while (!c.finished()) {
         if (t > 1) {
-          const uint32_t reach = w.reach[c.s / sweep::kChunk];
-          const uint64_t need =
-              uint64_t(t - 1) * stride + std::min<uint64_t>(reach + 1, w.vertices);
+          const size_t chunk = c.s / sweep::kChunk;
+          uint64_t vertices = std::min<uint64_t>(uint64_t(w.reach[chunk]) + 1, w.vertices);
+          if (w.pass && chunk == w.passChunk) vertices = std::max<uint64_t>(vertices, w.passNeeds);
+          const uint64_t need = uint64_t(t - 1) * stride + vertices;
           for (int spin = 0; previous.progress.load(std::memory_order_acquire) < need; ++spin)
             if (spin > 64) std::this_thread::yield();
         }
@@ -264,6 +301,8 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
   for (float s : stiffnessScale)
     if (!std::isfinite(s) || s < 0 || s > 1e3f)
       return Error{"stiffness scales must be in [0, 1000]"};
+  if (!std::isfinite(hingeStiffness) || hingeStiffness < 0 || hingeStiffness > 1e9f)
+    return Error{"hinge stiffness must be in [0, 1e9]"};
   return {};
 }
 
@@ -323,6 +362,7 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
         add(edges.opp0[s], edges.opp1[s], o.bendStiffness);
     }
   }
+  if (Status st = addHinges(mesh, o, scale, m); !st) return st.error();
   // Mass scaling: a node whose springs are stiffer than the uniform skin's gets that much more
   // mass, so its natural frequency (and the global stable step, set by the stiffest node)
   // stays that of the uniform skin. Equilibria do not depend on the masses.
@@ -337,6 +377,21 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
     for (size_t i = 0; i < nv; ++i)
       if (base[i] > 0.0 && scaled[i] > base[i])
         m.mass[i] = float(o.vertexMass * scaled[i] / base[i]);
+  }
+  // Likewise the hinges' nodes: where the hinges would raise a node's bound above the stiffest
+  // node's, it gets the mass that keeps it there, so they do not shrink the global step.
+  if (o.scaleMassWithStiffness && !m.hinges.empty()) {
+    std::vector<double> bound(nv, 0.0), hinge(nv, 0.0);
+    for (const Raw& r : raw) {
+      bound[r.a] += 2.0 * r.k;
+      bound[r.b] += 2.0 * r.k;
+    }
+    double stiffest = 0.0;
+    for (size_t i = 0; i < nv; ++i) stiffest = std::max(stiffest, bound[i] / m.mass[i]);
+    hingeRowSums(m, hinge);
+    for (size_t i = 0; i < nv; ++i)
+      if (hinge[i] > 0.0 && stiffest > 0.0)
+        m.mass[i] = std::max(m.mass[i], float((bound[i] + hinge[i]) / stiffest));
   }
   // Counting sort by the first endpoint so the spring loop walks memory forward.
   std::vector<uint32_t> count(nv + 1, 0);
@@ -435,6 +490,24 @@ void SpringSolver::buildSweep() {
   // The kernels take the ends as float offsets (see sweep::Sweep::a).
   for (auto* ends : {&sweepA_, &sweepB_})
     for (uint32_t& e : *ends) e *= 4;
+  // The hinges' pass runs before the first chunk that reaches one of their vertices, once the
+  // step before has integrated all of them (see sweep::Sweep::pass).
+  hingeEnds_.clear();
+  uint32_t lowest = ~0u, highest = 0;
+  for (const std::array<uint32_t, 4>& h : model_.hinges)
+    for (uint32_t v : h) {
+      hingeEnds_.push_back(4 * v);
+      lowest = std::min(lowest, v);
+      highest = std::max(highest, v);
+    }
+  hingeChunk_ = 0;
+  while (hingeChunk_ + 1 < chunks && sweepReach_[hingeChunk_] < lowest) ++hingeChunk_;
+  hingeNeeds_ = model_.hinges.empty() ? 0 : size_t(highest) + 1;
+}
+
+hinges::HingeView SpringSolver::hingeView() const {
+  return {hingeEnds_.data(), model_.hingeStiffness.data(), model_.hingeRestAngle.data(),
+          model_.hingeFloor.data(), model_.hingeCount()};
 }
 
 Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolverOptions& options) {
@@ -447,16 +520,19 @@ Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolve
 
 void SpringSolver::computeStableStep() {
   // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
-  std::vector<double> ksum(model_.vertexCount(), 0.0);
+  // The hinges add their own row sums, at rest (their second-derivative term, k (theta -
+  // theta0) d2theta/dx2, is zero there).
+  std::vector<double> ksum(model_.vertexCount(), 0.0), hinge(model_.vertexCount(), 0.0);
   for (size_t s = 0; s < model_.springCount(); ++s) {
     ksum[model_.springA[s]] += model_.stiffness[s];
     ksum[model_.springB[s]] += model_.stiffness[s];
   }
+  hingeRowSums(model_, hinge);
   double lambda = 0.0;
   for (size_t i = 0; i < ksum.size(); ++i)
-    lambda =
-        std::max(lambda, (2.0 * ksum[i] + options_.restStiffness + options_.restNormalStiffness) /
-                             model_.mass[i]);
+    lambda = std::max(
+        lambda, (2.0 * ksum[i] + hinge[i] + options_.restStiffness + options_.restNormalStiffness) /
+                    model_.mass[i]);
   stableDt_ = lambda > 0.0 ? float(options_.safety * 2.0 / std::sqrt(lambda)) : 1.0f;
 }
 
@@ -521,6 +597,13 @@ void SpringSolver::step(float dt, int count) {
   w.kr = options_.restStiffness;
   w.kn = options_.restNormalStiffness;
   w.dt = dt;
+  const hinges::HingeView hingeView = this->hingeView();
+  if (hingeView.count > 0) {
+    w.pass = hinges::sweepPass;
+    w.passData = &hingeView;
+    w.passChunk = hingeChunk_;
+    w.passNeeds = hingeNeeds_;
+  }
   if (options_.threads > 1 && count > 1) {
     if (!threads_.pool) threads_.pool.reset(new StepThreads(options_.threads));
     threads_.pool->run(chunk_, w, count);
@@ -637,7 +720,7 @@ double SpringSolver::springEnergy() const {
     }
     e += 0.5 * options_.restNormalStiffness * along * along;
   }
-  return e;
+  return e + hinges::energy(hingeView(), pos_.data());
 }
 
 void SpringSolver::StepThreadsDeleter::operator()(StepThreads* t) const {

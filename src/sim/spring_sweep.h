@@ -31,6 +31,15 @@ struct Sweep {
   const uint32_t* reach;
   size_t vertices, springs;
   float kr, kn, dt;
+  // An extra force pass of each step (the hinges, spring_hinges.h), or null. pass(passData, x, f)
+  // adds minus its forces to f from the step's starting positions, just before the step sweeps
+  // chunk passChunk (the first whose reach is a vertex the pass touches, so the step has not
+  // touched them yet); a step that follows another waits there until that one has integrated
+  // passNeeds vertices (every vertex the pass touches, so their positions are this step's and
+  // their accumulators are cleared). A pass vertex's sum then starts with the pass's terms.
+  void (*pass)(const void* data, const float* x, float* f) = nullptr;
+  const void* passData = nullptr;
+  size_t passChunk = 0, passNeeds = 0;
 };
 
 // Where one step's sweep has got to.

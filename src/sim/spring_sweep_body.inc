@@ -283,21 +283,34 @@ inline F4 overPositive(F4 value, F4 len) {
   store4(c.run, run);
 }
 
+// One chunk, after the step's pass where it is due (see Sweep::pass).
+[[gnu::always_inline]] inline void passAndSweepChunk(const Sweep& w, Cursor& c) {
+  if (w.pass && c.s == w.passChunk * kChunk) w.pass(w.passData, w.x, w.f);
+  sweepChunk(w, c);
+}
+
 // See StepsFunction.
 void sweepSteps(const Sweep& w, int steps) {
   Cursor c[kMaxFused];
   for (int t = 0; t < steps; ++t) c[t] = Cursor::start(w);
+  // Whether step t may sweep its next chunk behind step t - 1.
+  const auto behind = [&](int t) __attribute__((always_inline)) {
+    const Cursor& ahead = c[t - 1];
+    if (ahead.finished()) return true;
+    const size_t chunk = c[t].s / kChunk;
+    return w.reach[chunk] < ahead.done &&
+           (!w.pass || chunk != w.passChunk || ahead.done >= w.passNeeds);
+  };
   while (!c[steps - 1].finished()) {
-    if (!c[0].finished()) sweepChunk(w, c[0]);
+    if (!c[0].finished()) passAndSweepChunk(w, c[0]);
     for (int t = 1; t < steps; ++t) {
-      while (!c[t].finished() && (c[t - 1].finished() || w.reach[c[t].s / kChunk] < c[t - 1].done))
-        sweepChunk(w, c[t]);
+      while (!c[t].finished() && behind(t)) passAndSweepChunk(w, c[t]);
     }
   }
 }
 
 void sweepOneChunk(const Sweep& w, Cursor& c) {
-  sweepChunk(w, c);
+  passAndSweepChunk(w, c);
 }
 
 Kernel thisKernel() {

@@ -2,11 +2,14 @@
 // The sprung skin of paper eq. 9, integrated explicitly:
 //   m_i a_i = sum_j k_ij (|P_i P_j| - |P0_i P0_j|) P_i P_j / |P_i P_j| - h v_i + F_ext + F_r,
 //   F_r = k_r (P0_i - P_i) + k_n n0_i n0_i^T (P0_i - P_i)
-// (the paper's feedback F_r = k P_i P0_i, stiffer along the rest normal n0, see below).
+// (the paper's feedback F_r = k P_i P0_i, stiffer along the rest normal n0, see below), plus
+// the optional hinges' -k (theta - theta0) dtheta/dP_i (see SpringModelOptions::hingeEdges).
 //
 // Contract. buildSpringModel() turns a triangle mesh into a spring network: one spring per
 // edge, plus one bending spring across every interior edge (joining the two opposite
-// vertices) so that the skin resists folding without a bending energy. Stiffness may vary per
+// vertices) so that the skin resists folding without a bending energy, and optionally signed
+// hinges on chosen edges (SpringModelOptions::hingeEdges: a bending spring cannot tell a crease
+// from the same crease folded the other way, a hinge can). Stiffness may vary per
 // vertex (the spring takes the mean of its ends), so thin eyelids and a stiff nose coexist.
 // Units: millimetres, grams, seconds; forces in g mm / s^2 (micronewtons).
 //
@@ -21,6 +24,7 @@
 // make the state explode or become NaN. With zero external force a mesh at rest stays exactly
 // at rest. Positions in and out are in the mesh's own vertex order.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -39,8 +43,14 @@ struct SpringModelOptions {
   float vertexMass = 0.05f;           // grams per vertex
   std::vector<float> stiffnessScale;  // optional, per vertex (multiplies k), size = vertices
   // Give nodes with stiffer springs proportionally more mass (see buildSpringModel), so a
-  // stiff nose does not shrink the whole face's time step. Statics are unchanged.
+  // stiff nose does not shrink the whole face's time step, and hinge nodes the mass that keeps
+  // them within the stiffest node's bound. Statics are unchanged.
   bool scaleMassWithStiffness = true;
+  // Signed hinges on these interior edges (mesh vertex pairs, each shared by two consistently
+  // oriented triangles): energy 1/2 k (theta - theta0)^2 on the signed dihedral angle theta,
+  // k = hingeStiffness (g mm^2/s^2 per rad^2) times the mean stiffness scale of the edge's ends.
+  std::vector<std::array<uint32_t, 2>> hingeEdges;
+  float hingeStiffness = 120.0f;
   Status validate(size_t vertexCount) const;
 };
 
@@ -53,8 +63,14 @@ struct SpringModel {
   std::vector<float> restX, restY, restZ;  // P0, internal order
   std::vector<float> normal;               // rest normals, xyz interleaved, internal order
   std::vector<float> mass;
+  // Signed hinges, internal indices: the shared edge's ends, then the wings (a in the triangle
+  // e0 e1 a, b in e1 e0 b, both counter-clockwise), their stiffness and rest angle, and per
+  // hinge the floors of the wings' |n|^2 (a hundredth of the rest values).
+  std::vector<std::array<uint32_t, 4>> hinges;
+  std::vector<float> hingeStiffness, hingeRestAngle, hingeFloor;
   size_t vertexCount() const { return mass.size(); }
   size_t springCount() const { return springA.size(); }
+  size_t hingeCount() const { return hinges.size(); }
 };
 
 Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& options = {});
@@ -63,6 +79,9 @@ namespace sweep {
 struct Sweep;
 struct Cursor;
 }  // namespace sweep
+namespace hinges {
+struct HingeView;
+}  // namespace hinges
 
 // The instruction set the step runs on. All give the same bits (same IEEE operations in the same
 // order, no FMA); the wider ones are faster. kAuto takes the widest this CPU supports.
@@ -125,10 +144,11 @@ class SpringSolver {
   // deterministic: the same state, forces and dt give the same bits, on any x86-64 (the AVX2
   // and SSE2 kernels run the same IEEE operations) and whether or not the run was interrupted
   // and resumed from a checkpoint. Summation order, per vertex: the rest feedback
-  // (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) plus the spring forces, which are summed in the
-  // order of the springs sorted by their smaller end (a vertex's own springs as the smaller
-  // end first added together, then to the sum so far); the kernels accumulate the sum negated
-  // and subtract it, which is the same value up to the sign of a zero.
+  // (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) plus the hinge forces (in hinge order) and the
+  // spring forces, which are summed in the order of the springs sorted by their smaller end (a
+  // vertex's own springs as the smaller end first added together, then to the sum so far); the
+  // kernels accumulate the sum negated and subtract it, which is the same value up to the sign
+  // of a zero.
   void step(float dt);
   // `count` steps of dt: the same bits as calling step(dt) `count` times, but up to four steps
   // share one pass over memory (each follows the one before a few hundred springs behind, on
@@ -153,6 +173,7 @@ class SpringSolver {
  private:
   void computeStableStep();
   void buildSweep();
+  hinges::HingeView hingeView() const;
 
   SpringModel model_;
   SpringSolverOptions options_;
@@ -168,6 +189,9 @@ class SpringSolver {
   std::vector<uint32_t> sweepA_, sweepB_;
   std::vector<float> sweepK_, sweepL_;
   std::vector<uint32_t> sweepReach_;  // per chunk of the sweep, see buildSweep()
+  // The hinges' ends as float offsets, and where the step runs their pass (see buildSweep()).
+  std::vector<uint32_t> hingeEnds_;
+  size_t hingeChunk_ = 0, hingeNeeds_ = 0;
   SimdKernel kernel_ = SimdKernel::kPortable;
   void (*steps_)(const sweep::Sweep&, int) = nullptr;
   void (*chunk_)(const sweep::Sweep&, sweep::Cursor&) = nullptr;
