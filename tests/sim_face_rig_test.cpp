@@ -218,19 +218,21 @@ TEST(FaceRig, ZeroForcesLeaveTheFaceExactlyAtRest) {
   for (int f = 0; f < 20; ++f) coarseRig.advance(1.0f / 30.0f);
   const std::vector<glm::vec3> p = coarseRig.positions();
   for (size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p[i], coarseRig.restMesh().mesh.positions[i]);
-  // And after an action is released, the rest state comes back: on the default tessellation.
-  // (On this coarse one, 2 samples per patch, the broad smile everts the lower lip's free edge
-  // at the mouth opening into a second rest state 3.5 mm off: docs/muscles.md, known limits.)
+  // And after an action is released, the rest state comes back, on the default tessellation
+  // and on this coarse one (whose lower lip's free edge the broad smile once everted into a
+  // second rest state 3.5 mm off; the lip hinges keep it from staying there: docs/muscles.md).
   FaceRig rig = *FaceRig::create(referenceMask());
-  ASSERT_TRUE(rig.setExpression("happiness_2").ok());
-  rig.settle(quickSettle());
-  ASSERT_TRUE(rig.setExpression("neutral").ok());
-  rig.settle(quickSettle());
-  float back = 0.0f;
-  const std::vector<glm::vec3> q = rig.positions();
-  for (size_t i = 0; i < q.size(); ++i)
-    back = std::max(back, glm::length(q[i] - rig.restMesh().mesh.positions[i]));
-  EXPECT_LT(back, 0.05f);
+  for (FaceRig* r : {&rig, &coarseRig}) {
+    ASSERT_TRUE(r->setExpression("happiness_2").ok());
+    r->settle(quickSettle());
+    ASSERT_TRUE(r->setExpression("neutral").ok());
+    r->settle(quickSettle());
+    float back = 0.0f;
+    const std::vector<glm::vec3> q = r->positions();
+    for (size_t i = 0; i < q.size(); ++i)
+      back = std::max(back, glm::length(q[i] - r->restMesh().mesh.positions[i]));
+    EXPECT_LT(back, 0.05f);
+  }
 }
 
 // Under constant forces the damped system's energy including the forces' potential

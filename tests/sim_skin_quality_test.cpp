@@ -43,15 +43,20 @@ FaceRig& defaultRig() {
 
 // The transfer tests' broad, turned, re-meshed face (tests/transfer_faces.h), its mask
 // transferred from the reference one: the face skin_folds_bench measures beside the default.
-FaceRig& transferredRig() {
-  static FaceRig rig = [] {
+const WrinkleMask& transferredMask() {
+  static const WrinkleMask mask = [] {
     using namespace testing_faces;
     const FaceTransform t = broadTurned();
     Expected<TransferResult> r =
         transferMask(referenceMask(), irregularFace(t), irregularFaceLandmarks(t));
     EXPECT_TRUE(r.ok()) << r.error().message;
-    return *FaceRig::create(r->mask);
+    return r->mask;
   }();
+  return mask;
+}
+
+FaceRig& transferredRig() {
+  static FaceRig rig = *FaceRig::create(transferredMask());
   return rig;
 }
 
@@ -216,6 +221,72 @@ TEST(SkinQuality, TheLipsPartWithTheJawAndNeutralStaysAtRest) {
           << c;
     }
   }
+}
+
+// A lip's free edge folded over onto the skin beside it (the free row's triangles turned flat
+// onto the next row's, a crease of 180 degrees that every spring's length allows) must not stay
+// there when the pose is released: the lip hinges (FaceRigOptions::lipHingeRings) bring it back.
+// Without them the transferred face stayed 3.1 mm off after surprise, its coarse tessellation
+// 3.9 mm after happiness_2 (the lower lip's free edge, docs/muscles.md).
+TEST(SkinQuality, AReleasedPoseBringsTheLipsFreeEdgesBackToRest) {
+  FaceRigOptions coarse;
+  coarse.tessellation.samplesPerPatch = 2;
+  coarse.tessellation.wrinkleRefinement = 1;
+  FaceRig coarseRig = *FaceRig::create(transferredMask(), coarse);
+  struct Case {
+    FaceRig* rig;
+    const char* expression;
+  };
+  for (const Case& c : {Case{&transferredRig(), "surprise"}, Case{&coarseRig, "happiness_2"}}) {
+    FaceRig& rig = *c.rig;
+    ASSERT_GT(rig.solver().model().hingeCount(), 0u);
+    SettleOptions s;
+    s.speedTolerance = 0.02;
+    rig.resetToRest();
+    ASSERT_TRUE(rig.setExpression(c.expression).ok());
+    EXPECT_TRUE(rig.settle(s).converged) << c.expression;
+    ASSERT_TRUE(rig.setExpression("neutral").ok());
+    EXPECT_TRUE(rig.settle(s).converged) << c.expression;
+    const std::vector<glm::vec3> p = rig.positions();
+    float off = 0.0f;
+    for (size_t i = 0; i < p.size(); ++i)
+      off = std::max(off, glm::length(p[i] - rig.restMesh().mesh.positions[i]));
+    EXPECT_LT(off, 0.01f) << c.expression;
+  }
+}
+
+// The hinges sit on the lips only: their triangles touch the slit's free rows (or the rings
+// around them), and a hinge's far wing lies one grid step further, so every hinge vertex is
+// within lipHingeRings + 1 rows and columns of the free rows; none without a slit or rings.
+TEST(SkinQuality, TheLipHingesLieAlongTheMouthSlit) {
+  FaceRigOptions o;
+  o.tessellation.samplesPerPatch = 2;
+  o.tessellation.wrinkleRefinement = 1;
+  for (const int rings : {1, 2}) {
+    o.lipHingeRings = rings;
+    const FaceRig rig = *FaceRig::create(referenceMask(), o);
+    const MaskMesh& mm = rig.restMesh();
+    const SpringModel& m = rig.solver().model();
+    ASSERT_GT(m.hingeCount(), size_t(3 * (mm.mouth->lastColumn - mm.mouth->firstColumn)));
+    const int reach = rings + 1;
+    for (const auto& h : m.hinges)
+      for (const uint32_t v : h) {
+        const int c = int(m.order[v]) % mm.columns, r = int(m.order[v]) / mm.columns;
+        EXPECT_GE(c, mm.mouth->firstColumn - reach);
+        EXPECT_LE(c, mm.mouth->lastColumn + reach);
+        EXPECT_GE(r, mm.mouth->row - 1 - reach);
+        EXPECT_LE(r, mm.mouth->row + reach);
+      }
+  }
+  o.lipHingeRings = 0;
+  EXPECT_EQ(FaceRig::create(referenceMask(), o)->solver().model().hingeCount(), 0u);
+  o.lipHingeRings = 1;
+  o.tessellation.mouthOpening = false;
+  EXPECT_EQ(FaceRig::create(referenceMask(), o)->solver().model().hingeCount(), 0u);
+  o.lipHingeRings = 9;
+  EXPECT_FALSE(o.validate().ok());
+  o.lipHingeRings = -1;
+  EXPECT_FALSE(o.validate().ok());
 }
 
 }  // namespace

@@ -6,7 +6,47 @@
 
 namespace mimic {
 
+namespace {
+
+// The interior edges of the triangles within `rings` - 1 rings of the slit's two free rows
+// (the triangles that touch them for 1), each once, as (smaller, larger) vertex.
+std::vector<std::array<uint32_t, 2>> lipHingeEdges(const MaskMesh& mm, int rings) {
+  if (!mm.mouth || rings <= 0) return {};
+  const auto& tris = mm.mesh.triangles;
+  std::vector<uint8_t> near(mm.mesh.vertexCount(), 0);
+  for (int c = mm.mouth->firstColumn; c <= mm.mouth->lastColumn; ++c)
+    for (int r : {mm.mouth->row - 1, mm.mouth->row}) near[mm.vertex(c, r)] = 1;
+  for (int ring = 1; ring < rings; ++ring) {
+    std::vector<uint8_t> grown = near;
+    for (const auto& t : tris)
+      if (near[t[0]] || near[t[1]] || near[t[2]]) grown[t[0]] = grown[t[1]] = grown[t[2]] = 1;
+    near = std::move(grown);
+  }
+  const auto edge = [](uint32_t a, uint32_t b) {
+    return std::array<uint32_t, 2>{std::min(a, b), std::max(a, b)};
+  };
+  std::vector<std::array<uint32_t, 2>> all, chosen;
+  all.reserve(3 * tris.size());
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) {
+      all.push_back(edge(t[k], t[(k + 1) % 3]));
+      if (near[t[0]] || near[t[1]] || near[t[2]]) chosen.push_back(all.back());
+    }
+  std::sort(all.begin(), all.end());
+  std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+  std::vector<std::array<uint32_t, 2>> interior;
+  for (const auto& e : chosen) {
+    const auto range = std::equal_range(all.begin(), all.end(), e);
+    if (range.second - range.first == 2) interior.push_back(e);
+  }
+  return interior;
+}
+
+}  // namespace
+
 Status FaceRigOptions::validate() const {
+  if (lipHingeRings < 0 || lipHingeRings > 8) return Error{"lip hinge rings must be in [0, 8]"};
   if (Status st = tessellation.validate(); !st) return st;
   if (Status st = solver.validate(); !st) return st;
   // The spring options' per-vertex scale is checked against the mesh in buildSpringModel.
@@ -40,6 +80,7 @@ Expected<FaceRig> FaceRig::create(const WrinkleMask& mask, const FaceRigOptions&
   if (!muscles) return muscles.error();
   SpringModelOptions springs = options.springs;
   if (options.useSkinZones) springs.stiffnessScale = skinStiffnessScale(*rest, mask);
+  springs.hingeEdges = lipHingeEdges(*rest, options.lipHingeRings);
   Expected<SpringModel> model = buildSpringModel(rest->mesh, springs);
   if (!model) return model.error();
   Expected<SpringSolver> solver = SpringSolver::create(std::move(*model), options.solver);

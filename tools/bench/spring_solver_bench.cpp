@@ -216,9 +216,12 @@ void BM_BuildSpringModel(benchmark::State& state) {
 
 // One 30 fps animation frame of the default face as the viewer runs it: the muscles' forces for
 // the frame's amplitudes (an expression that changes every frame, so the sparse force sum is
-// paid each time), then every substep that stability needs.
+// paid each time), then every substep that stability needs. Arg: the lip hinges' rings
+// (FaceRigOptions::lipHingeRings; 1 is the default, 0 the skin without hinges).
 void BM_DefaultFaceFrame30fps(benchmark::State& state) {
-  FaceRig rig = *FaceRig::create(referenceMask());
+  FaceRigOptions options;
+  options.lipHingeRings = int(state.range(0));
+  FaceRig rig = *FaceRig::create(referenceMask(), options);
   const std::vector<double> target = *rig.muscles().expressionAmplitudes("happiness_2");
   std::vector<double> amps(target.size());
   int substeps = 0, frame = 0;
@@ -231,6 +234,7 @@ void BM_DefaultFaceFrame30fps(benchmark::State& state) {
   state.counters["substeps"] = substeps;
   state.counters["vertices"] = double(rig.restMesh().mesh.vertexCount());
   state.counters["springs"] = double(rig.solver().model().springCount());
+  state.counters["hinges"] = double(rig.solver().model().hingeCount());
 }
 
 // Args: vertices, shuffled, (solver only) bending springs on, steps per call (1: step(dt);
@@ -247,6 +251,6 @@ BENCHMARK(BM_SpringSolverThreads)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DefaultFaceFrame30fps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DefaultFaceFrame30fps)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -25,9 +25,15 @@ namespace mimic {
 
 struct FaceRigOptions {
   TessellationOptions tessellation;
-  SpringModelOptions springs;  // stiffnessScale is filled from the mask's skin zones
+  SpringModelOptions springs;  // stiffnessScale is filled from the mask's skin zones, hingeEdges
+                               // from lipHingeRings
   SpringSolverOptions solver;
   bool useSkinZones = true;
+  // Signed hinges (SpringModelOptions::hingeEdges) on the interior edges of the triangles that
+  // touch the mouth slit's free edges or lie within this many rings of them less one (0: none):
+  // a lip's free edge folded over onto the skin beside it costs bending energy, so it comes
+  // back when the pose is released (docs/muscles.md, the sprung skin). In [0, 8].
+  int lipHingeRings = 1;
 
   Status validate() const;
 };
