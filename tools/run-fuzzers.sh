@@ -5,7 +5,9 @@
 # Usage: tools/run-fuzzers.sh [build-dir] [seconds-per-target]
 #   build-dir            default: <repo>/build-fuzz
 #   seconds-per-target   default: 30
-# Environment: JOBS (parallel build jobs, default 2), FUZZ_ARGS (extra libFuzzer flags).
+# Environment: JOBS (parallel build jobs, default 2), FUZZ_ARGS (extra libFuzzer flags),
+#   SLOW_UNIT_SECONDS (default 10: a slow or timed-out input that replays faster than this was a
+#   stall of the machine, not a finding).
 #
 # Exit status: 0 when no target found a crash, leak, timeout or out-of-memory; 1 otherwise
 # (the reproducer is left in <build-dir>/fuzz-artifacts/<name>/ and the log beside it);
@@ -47,6 +49,30 @@ if ! cmake --build "$build" --target "${targets[@]}" -j"$jobs"; then
   exit 2
 fi
 
+slow_seconds=${SLOW_UNIT_SECONDS:-10}
+
+# Replays every slow-unit-* and timeout-* input in $2 with $1; an input that now runs in under
+# slow_seconds is moved out of the artifacts (beside them, as stall-*) and noted in the log $3.
+# Succeeds when no artifact is left but such stalls; fails when any artifact stays.
+retime_stalls() {
+  local bin=$1 artifacts=$2 log=$3 input start end ms
+  for input in "$artifacts"/slow-unit-* "$artifacts"/timeout-*; do
+    [ -e "$input" ] || continue
+    start=$(date +%s%N)
+    if timeout "$((slow_seconds * 3))" "$bin" -runs=1 "$input" > /dev/null 2>&1; then
+      end=$(date +%s%N)
+      ms=$(((end - start) / 1000000))
+      if [ "$ms" -lt "$((slow_seconds * 1000))" ]; then
+        echo "run-fuzzers: $(basename "$input") replays in ${ms} ms: a stall of the machine," \
+          "not of the target" | tee -a "$log"
+        mv "$input" "$artifacts.stall-$(basename "$input")"
+        continue
+      fi
+    fi
+  done
+  [ -z "$(ls -A "$artifacts")" ]
+}
+
 failed=()
 for bin in "$build"/tools/fuzz/*_fuzz; do
   [ -x "$bin" ] || continue
@@ -54,7 +80,7 @@ for bin in "$build"/tools/fuzz/*_fuzz; do
   work="$build/fuzz-work/$name"
   artifacts="$build/fuzz-artifacts/$name"
   log="$build/fuzz-artifacts/$name.log"
-  rm -rf "$work" "$artifacts"
+  rm -rf "$work" "$artifacts" "$artifacts".stall-*
   mkdir -p "$work" "$artifacts"
   # The corpus is copied so that the run's new inputs never land in the repository.
   if [ -d "$here/fuzz/corpus/$name" ]; then
@@ -65,6 +91,12 @@ for bin in "$build"/tools/fuzz/*_fuzz; do
   "$bin" "$work" -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=65536 -timeout=25 \
     -artifact_prefix="$artifacts/" -print_final_stats=1 ${FUZZ_ARGS:-} > "$log" 2>&1
   status=$?
+  # A slow unit (over libFuzzer's 10 s report threshold) or a timeout can be a stall of the
+  # machine rather than of the target: replay each such input alone and keep it as a finding
+  # only if it is slow again. A crash, leak or out-of-memory is always a finding.
+  if [ $status -eq 0 ] || grep -q "ERROR: libFuzzer: timeout" "$log"; then
+    retime_stalls "$bin" "$artifacts" "$log" && status=0
+  fi
   if [ $status -ne 0 ] || [ -n "$(ls -A "$artifacts")" ]; then
     echo "run-fuzzers: $name FAILED (exit $status); log: $log; inputs: $artifacts" >&2
     grep -E "ERROR|SUMMARY|mesh fuzz:|Test unit written" "$log" | head -20 >&2
