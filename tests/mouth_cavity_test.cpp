@@ -3,15 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "mimic/geometry/bvh.h"
 #include "mimic/mask/mask_io.h"
+#include "mimic/sim/face_rig.h"
 
 namespace mimic {
 namespace {
@@ -221,6 +226,74 @@ TEST(MouthCavity, NoSlitGivesAnEmptyCavityAndBadOptionsAreRefused) {
   o = {};
   o.backShade = std::nan("");
   refused(o, "backShade");
+}
+
+// Segments of `edgesOf`'s triangles (on `positions`) that cross a triangle of `bvh` sharing no
+// vertex with them: two surfaces that meet only along a shared rim cross nowhere else exactly
+// when no edge of either passes through a triangle of the other.
+size_t crossings(const std::vector<std::array<uint32_t, 3>>& edgesOf,
+                 const std::vector<std::array<uint32_t, 3>>& bvhTriangles,
+                 const std::vector<glm::vec3>& positions, const TriangleBvh& bvh) {
+  std::set<Edge> edges;
+  for (const auto& t : edgesOf)
+    for (int k = 0; k < 3; ++k)
+      edges.insert({std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])});
+  size_t n = 0;
+  for (const auto& [a, b] : edges) {
+    const glm::dvec3 p(positions[a]), d = glm::dvec3(positions[b]) - p;
+    double from = 1e-6;
+    while (std::optional<RayHit> hit = bvh.intersect(p, d, from, 1.0 - 1e-6)) {
+      const auto& t = bvhTriangles[hit->triangle];
+      if (std::find(t.begin(), t.end(), a) == t.end() &&
+          std::find(t.begin(), t.end(), b) == t.end()) {
+        ++n;
+        break;
+      }
+      from = hit->t + 1e-9;  // a triangle beside the edge's own end: look past it
+    }
+  }
+  return n;
+}
+
+TEST(MouthCavity, StaysBehindTheSkinUnderEveryPresetAndTheStrongestMouthActions) {
+  // The pouch is placed from the lips' rigid motion and their own motion at the rim, not
+  // simulated: check that what the skin does under the mouth's strongest actions never carries
+  // the skin through it, nor it through the skin.
+  static FaceRig rig = *FaceRig::create(referenceMask());
+  const MaskMesh& mm = rig.restMesh();
+  Expected<MouthCavity> c = MouthCavity::create(mm);
+  ASSERT_TRUE(c.ok() && !c->empty());
+  std::vector<std::pair<std::string, double>> poses;
+  for (const Expression& e : rig.mask().expressions) poses.push_back({e.id, -1.0});
+  for (const char* action : {"orbicularis_oris_tighten", "mentalis", "jaw_open", "jaw_clench"})
+    poses.push_back({action, 2.0});
+  // The pucker only up to 1: past it the lips, which have no contact, cross at the middle (the
+  // lower lip's edge row passes through the upper lip's second row) and carry the pouch's rim
+  // through the skin with them (docs/muscles.md, known limits).
+  poses.push_back({"orbicularis_oris_pucker", 1.0});
+  ASSERT_EQ(poses.size(), rig.mask().expressions.size() + 5);
+  for (const auto& [name, amplitude] : poses) {
+    rig.resetToRest();
+    if (amplitude < 0.0)
+      ASSERT_TRUE(rig.setExpression(name).ok()) << name << " " << amplitude;
+    else {
+      ASSERT_TRUE(rig.setAmplitudes(std::vector<double>(rig.amplitudes().size(), 0.0)).ok());
+      ASSERT_TRUE(rig.setAmplitude(name, amplitude).ok()) << name << " " << amplitude;
+    }
+    rig.settle();
+    std::vector<glm::vec3> all = rig.positions(), own;
+    c->place(all, &own);
+    all.insert(all.end(), own.begin(), own.end());
+    TriMesh skin, pouch;
+    skin.positions = pouch.positions = all;
+    skin.triangles = mm.mesh.triangles;
+    pouch.triangles = c->triangles();
+    const TriangleBvh skinBvh = *TriangleBvh::build(skin), pouchBvh = *TriangleBvh::build(pouch);
+    EXPECT_EQ(crossings(pouch.triangles, skin.triangles, all, skinBvh), 0u)
+        << name << " " << amplitude;
+    EXPECT_EQ(crossings(skin.triangles, pouch.triangles, all, pouchBvh), 0u)
+        << name << " " << amplitude;
+  }
 }
 
 TEST(MouthCavity, FaceFileAppendsTheCavityAfterTheSkinsVerticesInTheirOrder) {
