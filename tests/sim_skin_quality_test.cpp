@@ -117,7 +117,7 @@ std::vector<size_t> foldsOf(FaceRig& rig, const std::string& id, double amplitud
   return turnedOver(rig.restMesh().mesh, rig.positions());
 }
 
-TEST(SkinQuality, TheCheekAndNoseMusclesFoldNothingPastFullAmplitude) {
+TEST(SkinQuality, TheCheekNoseAndLipMusclesFoldNothingPastFullAmplitude) {
   // Their fields were the ones that folded the cheek and the side of the nose at 1.5 and 2
   // (zygomatic major 24 and 32 triangles lateral of the mouth corner, zygomatic minor 16 at 2
   // above it, nasalis 16 at 2 beside the stiff nasal dorsum, levator labii alaeque nasi 4 and
@@ -128,17 +128,22 @@ TEST(SkinQuality, TheCheekAndNoseMusclesFoldNothingPastFullAmplitude) {
        {"zygomatic_major_l", "zygomatic_minor_l", "nasalis_l", "levator_labii_alaeque_l"})
     for (const double amplitude : {1.5, kMaxActionAmplitude})
       EXPECT_EQ(foldsOf(defaultRig(), id, amplitude).size(), 0u) << id << " at " << amplitude;
+  // Orbicularis oris tightening, a ring of 42 x 17 mm, pushed the lower lip up toward its free
+  // edge while drawing it in, and the lip bunched at its midline (4 triangles at 2; none at
+  // 1.5). Its ring is now 54 x 15 mm: the corners drawn in further, the lower lip pressed less.
+  EXPECT_EQ(foldsOf(defaultRig(), "orbicularis_oris_tighten", kMaxActionAmplitude).size(), 0u);
 }
 
-TEST(SkinQuality, TheNoseMusclesFoldNothingAtTwiceFullAmplitudeOnATransferredFace) {
+TEST(SkinQuality, TheNoseCheekAndLipMusclesFoldNothingAtTwiceFullAmplitudeOnATransferredFace) {
   // The broad face's nodes carry more skin each, so the same field moves it 1.2-1.4 times as
   // far: nasalis folded 14 and 12 triangles there at amplitude 2 (the line inside the stiff
-  // dorsum), levator labii alaeque nasi 11 and 6, zygomatic minor 20. The face is not
-  // symmetric, so both sides; zygomatic minor's right side still turns one triangle over.
-  for (const char* id : {"nasalis_l", "nasalis_r", "levator_labii_alaeque_l",
-                         "levator_labii_alaeque_r", "zygomatic_minor_l"})
+  // dorsum), levator labii alaeque nasi 11 and 6, zygomatic minor 20 (and one on its right
+  // side with its zone 4 mm lateral of the insertion instead of 5), the lip tightener 9. The
+  // face is not symmetric, so both sides.
+  for (const char* id :
+       {"nasalis_l", "nasalis_r", "levator_labii_alaeque_l", "levator_labii_alaeque_r",
+        "zygomatic_minor_l", "zygomatic_minor_r", "orbicularis_oris_tighten"})
     EXPECT_EQ(foldsOf(transferredRig(), id, kMaxActionAmplitude).size(), 0u) << id;
-  EXPECT_LE(foldsOf(transferredRig(), "zygomatic_minor_r", kMaxActionAmplitude).size(), 1u);
 }
 
 TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {

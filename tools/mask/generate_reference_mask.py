@@ -327,12 +327,13 @@ ACTIONS = [
      (16, -46), (9, 11), 0.3, 155.0, 1.0),
     ("levator_labii", "levator_labii", "AU10", "linear", (28, -20), (14, -57), (14, -56),
      (11, 8), 0.3, 200.0, 0.0),
-    # Zygomatic minor, swept to its origin as zygomatic major, with its zone centred 4 mm
+    # Zygomatic minor, swept to its origin as zygomatic major, with its zone centred 5 mm
     # lateral of the insertion, on the groove where the upper lip meets the cheek: centred on
     # the insertion, the zone's fall-off lay on that groove and compressed it until it folded
-    # (16 triangles at amplitude 2). Strength 190 moves the insertion as far at amplitude 1.
-    ("zygomatic_minor", "zygomatic_minor", "AU11", "linear", (50, -20), (20, -58), (24, -57),
-     (10, 8), 0.3, 190.0, 1.0),
+    # (16 triangles at amplitude 2); centred 4 mm lateral, the transferred face's right side
+    # still turned one over at 2. Strength 200 moves the insertion as far at amplitude 1.
+    ("zygomatic_minor", "zygomatic_minor", "AU11", "linear", (50, -20), (20, -58), (25, -57),
+     (10, 8), 0.3, 200.0, 1.0),
     # Zygomatic major's zone is swept along the whole muscle to its origin (param 1, the pull
     # falling linearly from the insertion to the zygoma): around the insertion alone, its
     # fall-off compressed the few millimetres of skin just lateral of the mouth corner and folded
@@ -354,8 +355,13 @@ MIDLINE_ACTIONS = [
      220.0, 0.0),
     ("orbicularis_oris_pucker", "orbicularis_oris", "AU18", "pucker", (0, -66), (0, -66),
      (0, -66), (42, 18), 0.3, 260.0, 3.0),
+    # The tightener's ring reaches 54 mm to the sides (twice the mouth's half-width) and 15 mm
+    # up and down: the pull is the distance over the long radius, so a wider ring draws the
+    # corners in further for the same strength while pressing the lower lip up less. At 42 x 17
+    # the lower lip, pushed up into its free edge, bunched at its midline (4 triangles at
+    # amplitude 2, 9 on the transferred face).
     ("orbicularis_oris_tighten", "orbicularis_oris", "AU23", "sphincter", (0, -66), (0, -66),
-     (0, -66), (42, 17), 0.3, 260.0, 0.0),
+     (0, -66), (54, 15), 0.3, 260.0, 0.0),
     # The jaw turns about the axis through both temporomandibular joints; its zone is the band
     # below the mouth line (radii: lateral extent, half-height of the band across the lips).
     # The band runs from the upper lip (-60, not moved) to below the mentolabial groove (-84,
