@@ -358,8 +358,8 @@ MIDLINE_ACTIONS = [
     # The tightener's ring reaches 54 mm to the sides (twice the mouth's half-width) and 15 mm
     # up and down: the pull is the distance over the long radius, so a wider ring draws the
     # corners in further for the same strength while pressing the lower lip up less. At 42 x 17
-    # the lower lip, pushed up into its free edge, bunched at its midline (4 triangles at
-    # amplitude 2, 9 on the transferred face).
+    # the lower lip, pushed up toward its free edge while drawn in, bunched at its midline (4
+    # triangles at amplitude 2, 9 on the transferred face).
     ("orbicularis_oris_tighten", "orbicularis_oris", "AU23", "sphincter", (0, -66), (0, -66),
      (0, -66), (54, 15), 0.3, 260.0, 0.0),
     # The jaw turns about the axis through both temporomandibular joints; its zone is the band
