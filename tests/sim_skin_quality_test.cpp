@@ -260,6 +260,21 @@ TEST(SkinQuality, AReleasedPoseBringsTheLipsFreeEdgesBackToRest) {
   }
 }
 
+// Under the lip tightener at twice full amplitude a wing triangle of a lip hinge on the coarse
+// transferred face collapses to a few percent of its rest area. A hinge whose force were not
+// the gradient of its energy there (|n|^2 floored, as before) keeps the lip's free edge moving
+// at 40 mm/s after 8 s; with the wings fading out the skin comes to rest.
+TEST(SkinQuality, TheLipsComeToRestUnderTheTightenerAtTwiceFullAmplitudeOnACoarseFace) {
+  FaceRigOptions coarse;
+  coarse.tessellation.samplesPerPatch = 2;
+  coarse.tessellation.wrinkleRefinement = 1;
+  FaceRig rig = *FaceRig::create(transferredMask(), coarse);
+  ASSERT_GT(rig.solver().model().hingeCount(), 0u);
+  ASSERT_TRUE(rig.setAmplitude("orbicularis_oris_tighten", 2.0).ok());
+  const SettleSummary s = rig.settle();
+  EXPECT_TRUE(s.converged) << s.maxSpeed << " mm/s after " << s.seconds << " s";
+}
+
 // The hinges sit on the lips only: their triangles touch the slit's free rows (or the rings
 // around them), and a hinge's far wing lies one grid step further, so every hinge vertex is
 // within lipHingeRings + 1 rows and columns of the free rows; none without a slit or rings.

@@ -580,7 +580,7 @@ TEST(SpringModel, HingesTakeInteriorEdgesWithTheirWingsInTriangleOrder) {
   mo.hingeEdges = interiorEdges(mesh);
   const SpringModel m = *buildSpringModel(mesh, mo);
   ASSERT_EQ(m.hingeCount(), mo.hingeEdges.size());
-  ASSERT_EQ(m.hingeFloor.size(), 2 * m.hingeCount());
+  ASSERT_EQ(m.hingeFade.size(), 2 * m.hingeCount());
   const auto runs = [&](uint32_t p, uint32_t q, uint32_t w) {  // a triangle p -> q -> w
     for (const auto& t : mesh.triangles)
       for (int k = 0; k < 3; ++k)
@@ -610,26 +610,19 @@ TEST(SpringModel, HingesTakeInteriorEdgesWithTheirWingsInTriangleOrder) {
 
 // The step's hinge forces against the energy the solver reports, differentiated numerically:
 // with every other force off (no springs, no rest feedback, no damping), one step from rest
-// velocity gives v = dt F / m.
-TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
-  const TriMesh mesh = grid(6, 5);
-  SpringModelOptions mo;
+// velocity gives v = dt F / m. Returns the largest force component and the worst difference.
+std::pair<double, double> hingeForceError(const TriMesh& mesh, const std::vector<glm::vec3>& p,
+                                          SpringModelOptions mo) {
   mo.edgeStiffness = mo.bendStiffness = 0.0f;
-  mo.hingeEdges = interiorEdges(mesh);
-  mo.hingeStiffness = 50.0f;
   SpringSolverOptions so;
   so.restStiffness = so.restNormalStiffness = so.damping = 0.0f;
   SpringSolver solver = makeSolver(mesh, mo, so);
-  std::mt19937 rng(21);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<glm::vec3> p = mesh.positions;
-  for (glm::vec3& q : p) q += glm::vec3(0.3f * u(rng), 0.3f * u(rng), 0.8f * u(rng));
   const auto energyAt = [&](const std::vector<glm::vec3>& q) {
     EXPECT_TRUE(solver.setPositions(q).ok());
     return solver.springEnergy();
   };
-  ASSERT_GT(energyAt(p), 1.0);
-  ASSERT_TRUE(
+  EXPECT_GT(energyAt(p), 0.1);
+  EXPECT_TRUE(
       solver.setState({solver.state().position, std::vector<float>(3 * mesh.vertexCount(), 0.0f)})
           .ok());
   const float dt = 1e-4f;
@@ -651,8 +644,59 @@ TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
       worst = std::max(worst, std::abs(force - numeric));
     }
   }
+  return {largest, worst};
+}
+
+TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
+  const TriMesh mesh = grid(6, 5);
+  SpringModelOptions mo;
+  mo.hingeEdges = interiorEdges(mesh);
+  mo.hingeStiffness = 50.0f;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<glm::vec3> p = mesh.positions;
+  for (glm::vec3& q : p) q += glm::vec3(0.3f * u(rng), 0.3f * u(rng), 0.8f * u(rng));
+  const auto [largest, worst] = hingeForceError(mesh, p, mo);
   EXPECT_GT(largest, 10.0);
   EXPECT_LT(worst, 2e-3 * largest);
+}
+
+// A wing squashed toward the edge, below its fade (a quarter of its rest |n|^2): the weighted
+// energy's gradient is still the force, so the hinge stays conservative; a flattened wing
+// (zero area) gives no force and no NaN.
+TEST(SpringSolver, AHingeWithACollapsingWingStaysConservative) {
+  TriMesh mesh;
+  mesh.positions = {{0, 0, 0}, {0, 2, 0}, {-1.5f, 1, 0.6f}, {1.5f, 1, 0.6f}};
+  mesh.triangles = {{0, 1, 2}, {1, 0, 3}};
+  SpringModelOptions mo;
+  mo.hingeEdges = {{0, 1}};
+  mo.hingeStiffness = 50.0f;
+  const SpringModel model = *buildSpringModel(mesh, mo);
+  const auto wingA2 = [](const std::vector<glm::vec3>& q) {  // |(x1 - x0) x (a - x0)|^2
+    const glm::vec3 n = glm::cross(q[1] - q[0], q[2] - q[0]);
+    return glm::dot(n, n);
+  };
+  ASSERT_NEAR(model.hingeFade[0], 0.25f * wingA2(mesh.positions), 1e-5f);
+  for (const float height : {0.75f, 0.5f, 0.25f}) {  // rest 1.62, fade at 0.81
+    std::vector<glm::vec3> p = mesh.positions;
+    p[2] = {-height * 0.8f, 1.3f, -height * 0.6f};
+    p[3] = {1.2f, 0.9f, -0.9f};
+    ASSERT_LT(wingA2(p), model.hingeFade[0]) << height;
+    const auto [largest, worst] = hingeForceError(mesh, p, mo);
+    EXPECT_GT(largest, 0.5) << height;
+    EXPECT_LT(worst, 2e-3 * largest) << height;
+  }
+  SpringModelOptions hingeOnly = mo;
+  hingeOnly.edgeStiffness = hingeOnly.bendStiffness = 0.0f;
+  SpringSolverOptions so;
+  so.restStiffness = so.restNormalStiffness = 0.0f;
+  SpringSolver s = makeSolver(mesh, hingeOnly, so);
+  std::vector<glm::vec3> flat = mesh.positions;
+  flat[2] = {0.0f, 1.4f, 0.0f};  // on the edge
+  ASSERT_TRUE(s.setPositions(flat).ok());
+  EXPECT_EQ(s.springEnergy(), 0.0);
+  s.step(1e-3f);
+  for (float v : s.state().velocity) EXPECT_EQ(v, 0.0f);
 }
 
 // Two triangles creased by theta0 about their shared edge, and the same crease folded the other

@@ -60,20 +60,53 @@ inline float deviation(float theta, float rest) {
   return d;
 }
 
-// dtheta/dx of the four corners, with |nA|^2 and |nB|^2 floored.
+// A wing's weight s(t) = t^2 (3 - 2t), t = |n|^2 / fade clamped to [0, 1]: 1 down to the fade,
+// then smoothly to 0 as the triangle collapses. Kept as s / |n|^2 and ds / d|n|^2, which stay
+// finite at |n| = 0 (s / |n|^2 = t (3 - 2t) / fade), so a collapsed wing divides by nothing.
+struct Wing {
+  float s, sOverN2, dsdN2;
+};
+inline Wing wingOf(float n2, float fade) {
+  if (n2 >= fade) return {1.0f, 1.0f / n2, 0.0f};
+  const float t = n2 / fade;
+  return {t * t * (3.0f - 2.0f * t), t * (3.0f - 2.0f * t) / fade, 6.0f * t * (1.0f - t) / fade};
+}
+
+// The gradient of E / k = 1/2 sA sB d^2 at the four corners (e0, e1, a, b), d = theta - theta0:
+//   d T + 1/2 d^2 W,  T = sA sB dtheta/dx,  W = sB dsA/dx + sA dsB/dx.
 struct Gradient {
   V3 g0, g1, gA, gB;
 };
-inline Gradient gradientOf(const Frame& f, V3 x0, V3 a, V3 b, float floorA, float floorB) {
+// T, with dtheta/da = -|e| nA / |nA|^2 (and b likewise), dtheta/dx1 = -pA dtheta/da - pB
+// dtheta/db, pA = (a - x0).e / |e|^2, and x0's part minus the others' (translation).
+inline Gradient thetaPart(const Frame& f, V3 x0, V3 a, V3 b, Wing wa, Wing wb) {
   const float len = std::sqrt(f.e2);
-  Gradient g;
-  g.gA = (-len / std::max(f.nA2, floorA)) * f.nA;
-  g.gB = (-len / std::max(f.nB2, floorB)) * f.nB;
+  Gradient t;
+  t.gA = (-len * wb.s * wa.sOverN2) * f.nA;
+  t.gB = (-len * wa.s * wb.sOverN2) * f.nB;
   const float inv = f.e2 > 0.0f ? 1.0f / f.e2 : 0.0f;
-  const float sA = dot(a - x0, f.e) * inv, sB = dot(b - x0, f.e) * inv;
-  g.g0 = (-(1.0f - sA)) * g.gA + (-(1.0f - sB)) * g.gB;
-  g.g1 = (-sA) * g.gA + (-sB) * g.gB;
-  return g;
+  const float pA = dot(a - x0, f.e) * inv, pB = dot(b - x0, f.e) * inv;
+  t.g1 = (-pA) * t.gA + (-pB) * t.gB;
+  t.g0 = -1.0f * (t.gA + t.gB + t.g1);
+  return t;
+}
+// W, with d|nA|^2/da = 2 nA x e, d|nA|^2/dx1 = 2 (a - x0) x nA, d|nB|^2/db = 2 e x nB,
+// d|nB|^2/dx1 = 2 nB x (b - x0). Zero unless a wing is below its fade.
+inline Gradient weightPart(const Frame& f, V3 x0, V3 a, V3 b, Wing wa, Wing wb) {
+  const float cA = 2.0f * wb.s * wa.dsdN2, cB = 2.0f * wa.s * wb.dsdN2;
+  Gradient w;
+  w.gA = cA * cross(f.nA, f.e);
+  w.gB = cB * cross(f.e, f.nB);
+  w.g1 = cA * cross(a - x0, f.nA) + cB * cross(f.nB, b - x0);
+  w.g0 = -1.0f * (w.gA + w.gB + w.g1);
+  return w;
+}
+inline Gradient gradientOf(const Frame& f, V3 x0, V3 a, V3 b, float d, Wing wa, Wing wb) {
+  const Gradient t = thetaPart(f, x0, a, b, wa, wb);
+  if (wa.dsdN2 == 0.0f && wb.dsdN2 == 0.0f) return {d * t.g0, d * t.g1, d * t.gA, d * t.gB};
+  const Gradient w = weightPart(f, x0, a, b, wa, wb);
+  const float h = 0.5f * d * d;
+  return {d * t.g0 + h * w.g0, d * t.g1 + h * w.g1, d * t.gA + h * w.gA, d * t.gB + h * w.gB};
 }
 
 inline void addTo(float* g, V3 v) {
@@ -139,13 +172,14 @@ void addMinusForces(const HingeView& h, const float* x, float* g) {
     const uint32_t* e = h.ends + 4 * i;
     const V3 x0 = load(x + e[0]), x1 = load(x + e[1]), a = load(x + e[2]), b = load(x + e[3]);
     const Frame f = frameOf(x0, x1, a, b);
-    const float c = h.k[i] * deviation(angleOf(f), h.rest[i]);
-    if (c == 0.0f) continue;  // at rest exactly: nothing to add (and no -0 to add)
-    const Gradient d = gradientOf(f, x0, a, b, h.floor[2 * i], h.floor[2 * i + 1]);
-    addTo(g + e[0], c * d.g0);
-    addTo(g + e[1], c * d.g1);
-    addTo(g + e[2], c * d.gA);
-    addTo(g + e[3], c * d.gB);
+    const float d = deviation(angleOf(f), h.rest[i]);
+    if (d == 0.0f) continue;  // at rest exactly: nothing to add (and no -0 to add)
+    const Gradient q =
+        gradientOf(f, x0, a, b, d, wingOf(f.nA2, h.fade[2 * i]), wingOf(f.nB2, h.fade[2 * i + 1]));
+    addTo(g + e[0], h.k[i] * q.g0);
+    addTo(g + e[1], h.k[i] * q.g1);
+    addTo(g + e[2], h.k[i] * q.gA);
+    addTo(g + e[3], h.k[i] * q.gB);
   }
 }
 
@@ -157,8 +191,10 @@ double energy(const HingeView& h, const float* x) {
   double e = 0.0;
   for (size_t i = 0; i < h.count; ++i) {
     const uint32_t* c = h.ends + 4 * i;
-    const double d = deviation(dihedralAngle(x + c[0], x + c[1], x + c[2], x + c[3]), h.rest[i]);
-    e += 0.5 * h.k[i] * d * d;
+    const Frame f = frameOf(load(x + c[0]), load(x + c[1]), load(x + c[2]), load(x + c[3]));
+    const double d = deviation(angleOf(f), h.rest[i]);
+    const double w = double(wingOf(f.nA2, h.fade[2 * i]).s) * wingOf(f.nB2, h.fade[2 * i + 1]).s;
+    e += 0.5 * h.k[i] * w * d * d;
   }
   return e;
 }
@@ -168,10 +204,14 @@ void addRowSums(const HingeView& h, const float* x, std::vector<double>& bound) 
     const uint32_t* e = h.ends + 4 * i;
     const V3 x0 = load(x + e[0]), x1 = load(x + e[1]), a = load(x + e[2]), b = load(x + e[3]);
     const Frame f = frameOf(x0, x1, a, b);
-    const Gradient d = gradientOf(f, x0, a, b, h.floor[2 * i], h.floor[2 * i + 1]);
-    const V3 g[4] = {d.g0, d.g1, d.gA, d.gB};
+    const Wing wa = wingOf(f.nA2, h.fade[2 * i]), wb = wingOf(f.nB2, h.fade[2 * i + 1]);
+    const double w = double(wa.s) * wb.s;
+    if (w == 0.0) continue;
+    // The Gauss-Newton part k sA sB g g^T = k T T^T / (sA sB), g = dtheta/dx.
+    const Gradient t = thetaPart(f, x0, a, b, wa, wb);
+    const V3 g[4] = {t.g0, t.g1, t.gA, t.gB};
     double len[4], total = 0.0;
-    for (int k = 0; k < 4; ++k) total += len[k] = std::sqrt(double(dot(g[k], g[k])));
+    for (int k = 0; k < 4; ++k) total += len[k] = std::sqrt(double(dot(g[k], g[k])) / w);
     for (int k = 0; k < 4; ++k) bound[e[k] / 4] += double(h.k[i]) * len[k] * total;
   }
 }

@@ -14,8 +14,15 @@
 //   dtheta/dx0 = -(1 - sA) dtheta/da - (1 - sB) dtheta/db,  dtheta/dx1 = -sA dtheta/da - sB
 //   dtheta/db,
 // where sA = (a - x0).e / |e|^2 is where a projects onto the edge (sB likewise).
-// A triangle that collapses would make 1 / |nA| unbounded: |nA|^2 is floored at a hundredth of
-// its rest value (the wing's height at a tenth of its rest height), which bounds the force.
+// A triangle that collapses would make 1 / |nA| unbounded, and its angle means nothing: each
+// wing weighs the energy by s(t) = t^2 (3 - 2t), t = |n|^2 / fade clamped to [0, 1], with the
+// fade a quarter of the rest |n|^2 (the wing's area at half its rest area):
+//   E = 1/2 k sA sB (theta - theta0)^2,
+// whose gradient is the force, so a hinge stays conservative as a wing collapses and the force
+// stays bounded (sA dtheta/da ~ t / sqrt(t) -> 0). Flooring |n|^2 instead bounds the force but
+// makes it no gradient: it fed a lasting motion of the lips (tightener at 2, coarse transferred
+// face). At rest every wing is above its fade, so E, its gradient and the step's bound are
+// the unweighted ones there.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -26,12 +33,15 @@
 
 namespace mimic::hinges {
 
+// A wing's fade, as a fraction of its rest |n|^2 (see above).
+inline constexpr float kFadeFraction = 0.25f;
+
 // The hinges of a solver, ends as float offsets (4 i for vertex i, like the sweep's springs).
 struct HingeView {
   const uint32_t* ends = nullptr;  // 4 per hinge: e0, e1, a, b
   const float* k = nullptr;        // stiffness, g mm^2 / s^2 per rad^2
   const float* rest = nullptr;     // theta0
-  const float* floor = nullptr;    // 2 per hinge: the floors of |nA|^2 and |nB|^2
+  const float* fade = nullptr;     // 2 per hinge: the fades of |nA|^2 and |nB|^2
   size_t count = 0;
 };
 
@@ -43,18 +53,18 @@ Expected<std::vector<std::array<uint32_t, 4>>> orientHinges(
 
 // Theta of one hinge from its four corners' positions (each 3 floats, x y z).
 float dihedralAngle(const float* x0, const float* x1, const float* a, const float* b);
-// |nA|^2 and |nB|^2 of one hinge, the quantities the floors apply to.
+// |nA|^2 and |nB|^2 of one hinge, the quantities the fades apply to.
 std::array<float, 2> wingAreas2(const float* x0, const float* x1, const float* a, const float* b);
 
-// Adds k (theta - theta0) dtheta/dx of every hinge, minus its force, to g (4 floats per vertex,
+// Adds dE/dx of every hinge, minus its force, to g (4 floats per vertex,
 // the sweep's accumulator of minus the force), from the positions x (4 floats per vertex).
 void addMinusForces(const HingeView& h, const float* x, float* g);
 // The sweep's pass (sweep::Sweep::pass): `data` is a HingeView.
 void sweepPass(const void* data, const float* x, float* g);
 double energy(const HingeView& h, const float* x);
 // Per vertex, what the hinges add to a diagonal bound of the stiffness matrix at x, added to
-// bound[i]: the Gauss-Newton part k g g^T (g = dtheta/dx; the rest of the Hessian, k (theta -
-// theta0) d2theta/dx2, vanishes at rest) is at most k |g_i| sum_j |g_j| on vertex i's block, by
+// bound[i]: the Gauss-Newton part k sA sB g g^T (g = dtheta/dx; the rest of the Hessian, the
+// terms in theta - theta0, vanishes at rest) is at most k |g_i| sum_j |g_j| on vertex i's block, by
 // Cauchy-Schwarz weighted by |g_j| ((g.y)^2 <= sum_j |g_j| sum_j (g_j.y_j)^2 / |g_j|).
 void addRowSums(const HingeView& h, const float* x, std::vector<double>& bound);
 

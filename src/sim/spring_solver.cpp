@@ -149,8 +149,8 @@ Status addHinges(const TriMesh& mesh, const SpringModelOptions& o, const Scale& 
     m.hinges.push_back({m.inverse[h[0]], m.inverse[h[1]], m.inverse[h[2]], m.inverse[h[3]]});
     m.hingeStiffness.push_back(o.hingeStiffness * 0.5f * (scale(h[0]) + scale(h[1])));
     m.hingeRestAngle.push_back(hinges::dihedralAngle(at(h[0]), at(h[1]), at(h[2]), at(h[3])));
-    m.hingeFloor.push_back(0.01f * areas[0]);
-    m.hingeFloor.push_back(0.01f * areas[1]);
+    m.hingeFade.push_back(hinges::kFadeFraction * areas[0]);
+    m.hingeFade.push_back(hinges::kFadeFraction * areas[1]);
   }
   return {};
 }
@@ -167,7 +167,7 @@ void hingeRowSums(const SpringModel& m, std::vector<double>& out) {
   for (const std::array<uint32_t, 4>& h : m.hinges)
     for (uint32_t v : h) ends.push_back(4 * v);
   const hinges::HingeView view{ends.data(), m.hingeStiffness.data(), m.hingeRestAngle.data(),
-                               m.hingeFloor.data(), m.hingeCount()};
+                               m.hingeFade.data(), m.hingeCount()};
   hinges::addRowSums(view, x.data(), out);
 }
 
@@ -507,7 +507,7 @@ void SpringSolver::buildSweep() {
 
 hinges::HingeView SpringSolver::hingeView() const {
   return {hingeEnds_.data(), model_.hingeStiffness.data(), model_.hingeRestAngle.data(),
-          model_.hingeFloor.data(), model_.hingeCount()};
+          model_.hingeFade.data(), model_.hingeCount()};
 }
 
 Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolverOptions& options) {
