@@ -546,7 +546,9 @@ TEST(WrinkleBulge, WorksOnOtherTessellationsOfTheMask) {
     const BulgeSummary s = wb->apply(p, atAge(70.0));
     EXPECT_TRUE(s.ok) << s.message;
     EXPECT_EQ(s.skipped, 0u) << samples << "/" << refinement;
-    if (samples > 1) EXPECT_GT(s.maxDepth, 0.2) << samples << "/" << refinement;
+    if (samples > 1) {
+      EXPECT_GT(s.maxDepth, 0.2) << samples << "/" << refinement;
+    }
     EXPECT_LT(s.maxDepth, 3.0) << samples << "/" << refinement;
     EXPECT_LE(s.maxLengthError, 2e-3) << samples << "/" << refinement;
   }

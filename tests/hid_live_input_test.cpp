@@ -348,7 +348,9 @@ TEST(HidLiveInput, ATakeRecordsReducedKeysAndRevertsBitForBit) {
     feed(in, box);
     LiveFrame f = in.update(doc.state(), 1 / 24.0);
     // The document still says 0 (its channel plays under the take): the take goes on anyway.
-    if (frame <= 10) EXPECT_DOUBLE_EQ(changeOf(f, "action:zygomatic_major_l"), 0.02 * frame);
+    if (frame <= 10) {
+      EXPECT_DOUBLE_EQ(changeOf(f, "action:zygomatic_major_l"), 0.02 * frame);
+    }
   }
   std::unique_ptr<SceneTake> take = in.finishTake({0.005, 1 / 24.0});
   ASSERT_TRUE(take);

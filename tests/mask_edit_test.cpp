@@ -93,7 +93,12 @@ TEST(MaskEdit, KnotInsertionAddsAWrinkleLineOnTheOldSurface) {
   // And the new line can carry a new wrinkle.
   WrinkleMask edited = mask;
   MaskHistory history(&edited);
-  Wrinkle w{"forehead_extra", IsoAxis::V, *line, 12, 26};
+  Wrinkle w;
+  w.id = "forehead_extra";
+  w.axis = IsoAxis::V;
+  w.line = *line;
+  w.from = 12;
+  w.to = 26;
   w.actions = {"frontalis_inner_l"};
   ASSERT_TRUE(history.execute(addWrinkle(w)).ok());
   EXPECT_TRUE(validateMask(edited).ok());

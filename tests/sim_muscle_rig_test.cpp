@@ -140,7 +140,9 @@ TEST(MuscleRig, LinearSheetAndSphincterForcesLieInTheTangentPlane) {
     for (size_t k = 0; k < inf.vertices.size(); ++k) {
       const glm::vec3 n = glm::normalize(face().mesh.normals[inf.vertices[k]]);
       const float len = glm::length(inf.forces[k]);
-      if (len > 0) ASSERT_LT(std::abs(glm::dot(inf.forces[k], n)), 1e-3f * len + 1e-4f) << id;
+      if (len > 0) {
+        ASSERT_LT(std::abs(glm::dot(inf.forces[k], n)), 1e-3f * len + 1e-4f) << id;
+      }
     }
   }
 }

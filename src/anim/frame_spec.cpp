@@ -104,7 +104,7 @@ Expected<std::vector<int>> parseFrameSpec(std::string_view spec) {
     ++index;
     if (item.empty())
       return Error{context + ": item " + std::to_string(index) + " is empty (a stray comma?)"};
-    ItemParser p{item};
+    ItemParser p{item, 0, {}};
     Range r;
     if (!p.range(&r)) return Error{context + ": item \"" + std::string(item) + "\": " + p.problem};
     // Count before expanding: a huge range is refused without allocating it.
