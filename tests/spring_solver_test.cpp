@@ -661,7 +661,7 @@ TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
   EXPECT_LT(worst, 2e-3 * largest);
 }
 
-// A wing squashed toward the edge, below its fade (a quarter of its rest |n|^2): the weighted
+// A wing squashed toward the edge, below its fade (a tenth of its rest |n|^2): the weighted
 // energy's gradient is still the force, so the hinge stays conservative; a flattened wing
 // (zero area) gives no force and no NaN.
 TEST(SpringSolver, AHingeWithACollapsingWingStaysConservative) {
@@ -676,8 +676,8 @@ TEST(SpringSolver, AHingeWithACollapsingWingStaysConservative) {
     const glm::vec3 n = glm::cross(q[1] - q[0], q[2] - q[0]);
     return glm::dot(n, n);
   };
-  ASSERT_NEAR(model.hingeFade[0], 0.25f * wingA2(mesh.positions), 1e-5f);
-  for (const float height : {0.75f, 0.5f, 0.25f}) {  // rest 1.62, fade at 0.81
+  ASSERT_NEAR(model.hingeFade[0], 0.1f * wingA2(mesh.positions), 1e-5f);
+  for (const float height : {0.45f, 0.3f, 0.15f}) {  // rest 1.62, fade at 0.51
     std::vector<glm::vec3> p = mesh.positions;
     p[2] = {-height * 0.8f, 1.3f, -height * 0.6f};
     p[3] = {1.2f, 0.9f, -0.9f};

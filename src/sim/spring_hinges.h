@@ -16,13 +16,16 @@
 // where sA = (a - x0).e / |e|^2 is where a projects onto the edge (sB likewise).
 // A triangle that collapses would make 1 / |nA| unbounded, and its angle means nothing: each
 // wing weighs the energy by s(t) = t^2 (3 - 2t), t = |n|^2 / fade clamped to [0, 1], with the
-// fade a quarter of the rest |n|^2 (the wing's area at half its rest area):
+// fade kFadeFraction of the rest |n|^2:
 //   E = 1/2 k sA sB (theta - theta0)^2,
-// whose gradient is the force, so a hinge stays conservative as a wing collapses and the force
-// stays bounded (sA dtheta/da ~ t / sqrt(t) -> 0). Flooring |n|^2 instead bounds the force but
-// makes it no gradient: it fed a lasting motion of the lips (tightener at 2, coarse transferred
-// face). At rest every wing is above its fade, so E, its gradient and the step's bound are
-// the unweighted ones there.
+// whose whole gradient is the force, so a hinge stays conservative as a wing collapses, its
+// force goes to zero with the wing, and its stiffness k s |dtheta/dx|^2 stays within
+// 1.125 / kFadeFraction of the rest value (s / t peaks at 9/8). Both matter: a floor on |n|^2
+// (no gradient, up to 100x stiffer) and a fade at 1/16 (up to 18x) left the lips moving under
+// the tightener at 2 on coarse faces; a fade at 1/5 or more weakens the hinges of a lip that
+// rolls in on the way back from a pose enough to let it fold over (docs/muscles.md). At rest
+// every wing is above its fade, so E, its gradient and the step's bound are the unweighted
+// ones there.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -33,8 +36,8 @@
 
 namespace mimic::hinges {
 
-// A wing's fade, as a fraction of its rest |n|^2 (see above).
-inline constexpr float kFadeFraction = 0.25f;
+// A wing's fade, as a fraction of its rest |n|^2 (see above): its area at 32 % of rest.
+inline constexpr float kFadeFraction = 0.1f;
 
 // The hinges of a solver, ends as float offsets (4 i for vertex i, like the sweep's springs).
 struct HingeView {

@@ -65,7 +65,7 @@ struct SpringModel {
   std::vector<float> mass;
   // Signed hinges, internal indices: the shared edge's ends, then the wings (a in the triangle
   // e0 e1 a, b in e1 e0 b, both counter-clockwise), their stiffness and rest angle, and per
-  // hinge the wings' |n|^2 below which the hinge fades out (a quarter of the rest values).
+  // hinge the wings' |n|^2 below which the hinge fades out (a tenth of the rest values).
   std::vector<std::array<uint32_t, 4>> hinges;
   std::vector<float> hingeStiffness, hingeRestAngle, hingeFade;
   size_t vertexCount() const { return mass.size(); }
