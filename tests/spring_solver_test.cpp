@@ -610,9 +610,13 @@ TEST(SpringModel, HingesTakeInteriorEdgesWithTheirWingsInTriangleOrder) {
 
 // The step's hinge forces against the energy the solver reports, differentiated numerically:
 // with every other force off (no springs, no rest feedback, no damping), one step from rest
-// velocity gives v = dt F / m. Returns the largest force component and the worst difference.
-std::pair<double, double> hingeForceError(const TriMesh& mesh, const std::vector<glm::vec3>& p,
-                                          SpringModelOptions mo) {
+// velocity gives v = dt F / m. Returns the energy at p, the largest force component and the
+// worst difference.
+struct HingeForceError {
+  double energy, largest, worst;
+};
+HingeForceError hingeForceError(const TriMesh& mesh, const std::vector<glm::vec3>& p,
+                                SpringModelOptions mo) {
   mo.edgeStiffness = mo.bendStiffness = 0.0f;
   SpringSolverOptions so;
   so.restStiffness = so.restNormalStiffness = so.damping = 0.0f;
@@ -621,7 +625,7 @@ std::pair<double, double> hingeForceError(const TriMesh& mesh, const std::vector
     EXPECT_TRUE(solver.setPositions(q).ok());
     return solver.springEnergy();
   };
-  EXPECT_GT(energyAt(p), 0.1);
+  const double energy = energyAt(p);
   EXPECT_TRUE(
       solver.setState({solver.state().position, std::vector<float>(3 * mesh.vertexCount(), 0.0f)})
           .ok());
@@ -644,7 +648,7 @@ std::pair<double, double> hingeForceError(const TriMesh& mesh, const std::vector
       worst = std::max(worst, std::abs(force - numeric));
     }
   }
-  return {largest, worst};
+  return {energy, largest, worst};
 }
 
 TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
@@ -656,7 +660,8 @@ TEST(SpringSolver, HingeForcesAreMinusTheGradientOfTheHingeEnergy) {
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   std::vector<glm::vec3> p = mesh.positions;
   for (glm::vec3& q : p) q += glm::vec3(0.3f * u(rng), 0.3f * u(rng), 0.8f * u(rng));
-  const auto [largest, worst] = hingeForceError(mesh, p, mo);
+  const auto [energy, largest, worst] = hingeForceError(mesh, p, mo);
+  ASSERT_GT(energy, 1.0);
   EXPECT_GT(largest, 10.0);
   EXPECT_LT(worst, 2e-3 * largest);
 }
@@ -682,7 +687,8 @@ TEST(SpringSolver, AHingeWithACollapsingWingStaysConservative) {
     p[2] = {-height * 0.8f, 1.3f, -height * 0.6f};
     p[3] = {1.2f, 0.9f, -0.9f};
     ASSERT_LT(wingA2(p), model.hingeFade[0]) << height;
-    const auto [largest, worst] = hingeForceError(mesh, p, mo);
+    const auto [energy, largest, worst] = hingeForceError(mesh, p, mo);
+    EXPECT_GT(energy, 0.1) << height;
     EXPECT_GT(largest, 0.5) << height;
     EXPECT_LT(worst, 2e-3 * largest) << height;
   }
