@@ -421,6 +421,20 @@ TEST(MeshWrite, PartsAreGltfPrimitivesWithTheirMaterialsOnTheSameVertices) {
     EXPECT_EQ(back->triangles, m.triangles);
     for (size_t i = 0; i < m.positions.size(); ++i)
       EXPECT_NEAR(glm::length(back->positions[i] - m.positions[i]), 0.0f, 1e-4f);
+    // ... and its parts, the materials back in sRGB.
+    Expected<MeshWithParts> parted = readMeshWithParts(dir.file(name));
+    ASSERT_TRUE(parted.ok()) << parted.error().message;
+    EXPECT_EQ(parted->mesh.triangles, m.triangles);
+    ASSERT_EQ(parted->parts.size(), 2u);
+    for (size_t p = 0; p < 2; ++p) {
+      const MeshMaterial& got = parted->parts[p].material;
+      const MeshMaterial& want = wo.parts[p].material;
+      EXPECT_EQ(parted->parts[p].triangleCount, wo.parts[p].triangleCount);
+      EXPECT_EQ(got.name, want.name);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.baseColor[c], want.baseColor[c], 1e-6f);
+      EXPECT_FLOAT_EQ(got.roughness, want.roughness);
+      EXPECT_EQ(got.metallic, 0.0f);
+    }
     const gltf_test::ValidatorRun r = gltf_test::runValidator(dir.file(name));
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_THAT(r.output, HasSubstr("\"numErrors\":0")) << r.output;
@@ -491,6 +505,15 @@ TEST(MeshWrite, PartsAreObjGroupsWithMaterialNames) {
   Expected<TriMesh> back = readMesh(dir.file("f.obj"));
   ASSERT_TRUE(back.ok()) << back.error().message;
   EXPECT_EQ(back->triangles, m.triangles);
+  // The groups read back as the parts (names only: no .mtl is written or read).
+  Expected<MeshWithParts> parted = readMeshWithParts(dir.file("f.obj"));
+  ASSERT_TRUE(parted.ok()) << parted.error().message;
+  ASSERT_EQ(parted->parts.size(), 2u);
+  EXPECT_EQ(parted->parts[0].material.name, "skin");
+  EXPECT_EQ(parted->parts[1].material.name, "mouth_interior");
+  EXPECT_EQ(parted->parts[0].triangleCount, m.triangleCount() - 9);
+  EXPECT_EQ(parted->parts[1].triangleCount, 9u);
+  EXPECT_EQ(parted->parts[1].material.baseColor, MeshMaterial{}.baseColor);
   // Formats without materials write the same triangles, parts or not.
   for (const char* ext : {"x.ply", "x.off", "x.stl"}) {
     MeshWriteOptions plain;
@@ -533,6 +556,18 @@ TEST(MeshWrite, BadPartsAreRefusedNamingThePart) {
 
 // ------------------------------------------------------------------------------ known files
 
+// The (name, triangle count) of each part readMeshWithParts finds in `text`.
+std::vector<std::pair<std::string, size_t>> partsOf(const std::string& text, const char* ext) {
+  Expected<MeshWithParts> m =
+      readMeshWithPartsFromBytes(text, *meshFormatFromPath(ext), ext, MeshReadOptions{false, {}});
+  EXPECT_TRUE(m.ok()) << m.error().message;
+  std::vector<std::pair<std::string, size_t>> out;
+  if (!m) return out;
+  EXPECT_TRUE(validateMeshParts(m->parts, m->mesh.triangleCount()).ok());
+  for (const MeshPart& p : m->parts) out.push_back({p.material.name, p.triangleCount});
+  return out;
+}
+
 TEST(MeshReadKnown, ObjWithCommentsGroupsMaterialsQuadsAndNegativeIndices) {
   TempDir dir;
   const std::string obj =
@@ -557,6 +592,80 @@ TEST(MeshReadKnown, ObjWithCommentsGroupsMaterialsQuadsAndNegativeIndices) {
   EXPECT_EQ(m->uvs[3], glm::vec2(0.5f, 0.0f));  // "vt 0.5": v defaults to 0
   // Vertex 4 has no normal in the file: it gets the computed one.
   EXPECT_NEAR(glm::length(m->normals[4]), 1.0f, 1e-6f);
+  EXPECT_EQ(partsOf(obj, "known.obj"), (std::vector<std::pair<std::string, size_t>>{{"skin", 3}}));
+}
+
+TEST(MeshReadKnown, ObjUsemtlRunsBecomePartsCountedInTriangles) {
+  using Parts = std::vector<std::pair<std::string, size_t>>;
+  const std::string verts = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\n";
+  // A quad fans into two triangles; faces before the first usemtl are `default`; a name met
+  // again later is made distinct; spaces and other characters become '_'; repeating the
+  // current material changes nothing.
+  EXPECT_EQ(partsOf(verts + "f 1 2 5\nusemtl a\nf 1 2 3 4\nusemtl b.x\nusemtl b.x\nf 2 3 5\n"
+                            "usemtl a\nf 3 4 5\nusemtl my skin\nf 4 1 5\n",
+                    "x.obj"),
+            (Parts{{"default", 1}, {"a", 2}, {"b_x", 1}, {"a_2", 1}, {"my_skin", 1}}));
+  // A material that holds no face is no part; no usemtl at all, or only unnamed ones: none.
+  EXPECT_EQ(partsOf(verts + "usemtl unused\nusemtl used\nf 1 2 3 4\nusemtl trailing\n", "x.obj"),
+            (Parts{{"used", 2}}));
+  EXPECT_EQ(partsOf(verts + "f 1 2 3 4\n", "x.obj"), Parts{});
+  EXPECT_EQ(partsOf(verts + "usemtl\nf 1 2 3 4\n", "x.obj"), Parts{});
+  EXPECT_EQ(partsOf("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                    "property float y\nproperty float z\nelement face 1\n"
+                    "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+                    "3 0 1 2\n",
+                    "x.ply"),
+            Parts{});
+}
+
+TEST(MeshReadKnown, GltfPartsFollowThePrimitivesMaterials) {
+  using Parts = std::vector<std::pair<std::string, size_t>>;
+  TempDir dir;
+  const TriMesh m = makeEllipsoid(4, 5, false);
+  const size_t n = m.triangleCount();
+  MeshWriteOptions wo;
+  wo.parts = twoParts(n, 4);
+  ASSERT_TRUE(writeMesh(dir.file("f.gltf"), m, wo).ok());
+  const nlohmann::json original = nlohmann::json::parse(slurp(dir.file("f.gltf")));
+  auto partsAfter = [&](auto edit) {
+    nlohmann::json j = original;
+    edit(j);
+    return partsOf(j.dump(), "x.gltf");
+  };
+  EXPECT_EQ(partsAfter([](nlohmann::json&) {}), (Parts{{"skin", n - 4}, {"mouth_interior", 4}}));
+  // Both primitives on one material: one run. An unnamed material is named by its index.
+  EXPECT_EQ(partsAfter([](nlohmann::json& j) { j["meshes"][0]["primitives"][1]["material"] = 0; }),
+            (Parts{{"skin", n}}));
+  EXPECT_EQ(partsAfter([](nlohmann::json& j) { j["materials"][1].erase("name"); }),
+            (Parts{{"skin", n - 4}, {"material_1", 4}}));
+  // A primitive without a material gets glTF's default one, named `default`.
+  nlohmann::json j = original;
+  j["meshes"][0]["primitives"][1].erase("material");
+  j["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0.5, 2.0, -1.0, 1.0};
+  Expected<MeshWithParts> r = readMeshWithPartsFromBytes(j.dump(), MeshFormat::Gltf, "x.gltf");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->parts.size(), 2u);
+  EXPECT_EQ(r->parts[1].material.name, "default");
+  EXPECT_EQ(r->parts[1].material.baseColor, glm::vec3(1.0f));
+  EXPECT_EQ(r->parts[1].material.metallic, 1.0f);
+  EXPECT_EQ(r->parts[1].material.roughness, 1.0f);
+  // Colours out of [0, 1] are clamped; 0.5 linear is 0.7354 in sRGB.
+  EXPECT_NEAR(r->parts[0].material.baseColor.r, 0.735357f, 1e-5f);
+  EXPECT_EQ(r->parts[0].material.baseColor.g, 1.0f);
+  EXPECT_EQ(r->parts[0].material.baseColor.b, 0.0f);
+  // No materials at all: no parts.
+  EXPECT_EQ(partsAfter([](nlohmann::json& j) {
+              for (auto& p : j["meshes"][0]["primitives"]) p.erase("material");
+              j.erase("materials");
+            }),
+            Parts{});
+  // A material index past the list is an error naming the primitive.
+  j = original;
+  j["meshes"][0]["primitives"][1]["material"] = 7;
+  r = readMeshWithPartsFromBytes(j.dump(), MeshFormat::Gltf, "x.gltf");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.error().message, StartsWith("x.gltf: "));
+  EXPECT_THAT(r.error().message, HasSubstr("material"));
 }
 
 TEST(MeshReadKnown, OffWithCommentsColoursAndCountsOnTheHeaderLine) {

@@ -1,6 +1,7 @@
 #include "mimic/io/mesh_io.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -119,8 +120,8 @@ Status checkTexcoords(const TriMesh& mesh) {
   return {};
 }
 
-Expected<TriMesh> readRaw(const std::string& bytes, MeshFormat format,
-                          const MeshReadOptions& options) {
+Expected<MeshWithParts> readRaw(const std::string& bytes, MeshFormat format,
+                                const MeshReadOptions& options) {
   using namespace detail;
   Expected<PreparedMesh> prepared = Error{};
   switch (format) {
@@ -144,7 +145,9 @@ Expected<TriMesh> readRaw(const std::string& bytes, MeshFormat format,
     }
   }
   if (!prepared) return prepared.error();
-  return readWithOpenMesh(*prepared, format);
+  Expected<TriMesh> mesh = readWithOpenMesh(*prepared, format);
+  if (!mesh) return mesh.error();
+  return MeshWithParts{std::move(*mesh), std::move(prepared->parts)};
 }
 
 // Unit normals for every vertex: the mesh's own where usable, computed ones elsewhere.
@@ -158,15 +161,35 @@ std::vector<glm::vec3> completeNormals(const TriMesh& mesh) {
   return normals;
 }
 
+bool isIdentifierChar(unsigned char c) {
+  return std::isalnum(c) || c == '_' || c == '-';
+}
+
 bool isIdentifier(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '_' || c == '-';
-  });
+  return !s.empty() && std::all_of(s.begin(), s.end(), isIdentifierChar);
 }
 
 }  // namespace
 
 namespace detail {
+
+void finishReadParts(std::vector<MeshPart>* parts) {
+  const bool named = std::any_of(parts->begin(), parts->end(),
+                                 [](const MeshPart& p) { return !p.material.name.empty(); });
+  std::erase_if(*parts, [named](const MeshPart& p) { return !named || p.triangleCount == 0; });
+  for (size_t i = 0; i < parts->size(); ++i) {
+    std::string& name = (*parts)[i].material.name;
+    if (name.empty()) name = "default";
+    for (char& c : name)
+      if (!isIdentifierChar(static_cast<unsigned char>(c))) c = '_';
+    const std::string base = name;
+    auto taken = [&](const std::string& n) {
+      return std::any_of(parts->begin(), parts->begin() + ptrdiff_t(i),
+                         [&](const MeshPart& p) { return p.material.name == n; });
+    };
+    for (int k = 2; taken(name); ++k) name = base + "_" + std::to_string(k);
+  }
+}
 
 Expected<std::string> groupObjFaces(const std::string& obj, const std::vector<MeshPart>& parts) {
   std::string out;
@@ -251,18 +274,34 @@ Expected<MeshFormat> meshFormatFromPath(const fs::path& path) {
                "; Mimic reads and writes .obj, .ply, .off, .stl, .gltf and .glb"};
 }
 
+Expected<MeshWithParts> readMeshWithPartsFromBytes(const std::string& bytes, MeshFormat format,
+                                                   const std::string& sourceName,
+                                                   const MeshReadOptions& options) {
+  if (bytes.empty()) return Error{sourceName + ": file is empty"};
+  Expected<MeshWithParts> read = readRaw(bytes, format, options);
+  if (!read) return withContext(read.error(), sourceName);
+  Status st = checkMesh(read->mesh, MeshCheckOptions{options.requireManifold, false});
+  if (st.ok()) st = checkTexcoords(read->mesh);
+  if (!st.ok()) return withContext(st.error(), sourceName);
+  detail::finishReadParts(&read->parts);
+  assert(validateMeshParts(read->parts, read->mesh.triangleCount()).ok());
+  return read;
+}
+
 Expected<TriMesh> readMeshFromBytes(const std::string& bytes, MeshFormat format,
                                     const std::string& sourceName, const MeshReadOptions& options) {
-  if (bytes.empty()) return Error{sourceName + ": file is empty"};
-  Expected<TriMesh> mesh = readRaw(bytes, format, options);
-  if (!mesh) return withContext(mesh.error(), sourceName);
-  Status st = checkMesh(*mesh, MeshCheckOptions{options.requireManifold, false});
-  if (st.ok()) st = checkTexcoords(*mesh);
-  if (!st.ok()) return withContext(st.error(), sourceName);
-  return mesh;
+  Expected<MeshWithParts> read = readMeshWithPartsFromBytes(bytes, format, sourceName, options);
+  if (!read) return read.error();
+  return std::move(read->mesh);
 }
 
 Expected<TriMesh> readMesh(const fs::path& path, const MeshReadOptions& options) {
+  Expected<MeshWithParts> read = readMeshWithParts(path, options);
+  if (!read) return read.error();
+  return std::move(read->mesh);
+}
+
+Expected<MeshWithParts> readMeshWithParts(const fs::path& path, const MeshReadOptions& options) {
   Expected<MeshFormat> format = meshFormatFromPath(path);
   if (!format) return format.error();
   Expected<std::string> bytes = readFile(path);
@@ -274,7 +313,7 @@ Expected<TriMesh> readMesh(const fs::path& path, const MeshReadOptions& options)
     resolved.resourceDirectory = ec ? path.parent_path() : absolute.parent_path();
     if (resolved.resourceDirectory.empty()) resolved.resourceDirectory = ".";
   }
-  return readMeshFromBytes(*bytes, *format, path.string(), resolved);
+  return readMeshWithPartsFromBytes(*bytes, *format, path.string(), resolved);
 }
 
 Expected<std::string> writeMeshToBytes(const TriMesh& mesh, MeshFormat format,

@@ -31,6 +31,9 @@ struct PreparedMesh {
   // polygon's corner indices (not STL).
   std::vector<glm::vec3> positions;
   uint64_t polygonHash = kPolygonHashSeed;
+  // OBJ: the `usemtl` runs, counted in the triangles the polygons fan into (a run before any
+  // usemtl has an empty name). Empty when the file names no material.
+  std::vector<MeshPart> parts;
 
   static constexpr uint64_t kPolygonHashSeed = 14695981039346656037ull;
 };
@@ -56,6 +59,10 @@ Expected<TriMesh> readWithOpenMesh(const PreparedMesh& prepared, MeshFormat form
 // Encodes a checked mesh with complete normals through OpenMesh's writer for `format`.
 Expected<std::string> writeWithOpenMesh(const TriMesh& mesh, MeshFormat format, bool binary);
 
+// Read parts as readMeshWithParts returns them: no parts when none has a name (no triangle
+// had a material in the file), names made identifiers and distinct, empty runs dropped.
+void finishReadParts(std::vector<MeshPart>* parts);
+
 // OpenMesh's OBJ text with a `g NAME` / `usemtl NAME` pair before each part's first face.
 Expected<std::string> groupObjFaces(const std::string& obj, const std::vector<MeshPart>& parts);
 
@@ -67,9 +74,10 @@ std::vector<glm::vec3> robustVertexNormals(const std::vector<glm::vec3>& positio
 // v normalised, or `fallback` when v is zero or not finite.
 glm::vec3 unitOr(const glm::dvec3& v, const glm::vec3& fallback);
 
-// glTF 2.0: `binary` selects GLB. `resourceDirectory` empty refuses external URIs.
-Expected<TriMesh> readGltf(std::string_view bytes, bool binary,
-                           const std::filesystem::path& resourceDirectory);
+// glTF 2.0: `binary` selects GLB. `resourceDirectory` empty refuses external URIs. The parts
+// are as read (names not yet made valid: finishReadParts).
+Expected<MeshWithParts> readGltf(std::string_view bytes, bool binary,
+                                 const std::filesystem::path& resourceDirectory);
 Expected<std::string> writeGltf(const TriMesh& mesh, bool binary, const std::string& name,
                                 const std::vector<MeshPart>& parts);
 

@@ -179,6 +179,8 @@ struct MeshBuilder {
   TriMesh mesh;
   std::vector<char> hasNormal, hasUv;
   size_t skippedPrimitives = 0;
+  std::vector<MeshPart> parts;
+  std::vector<int> partMaterial;  // each part's material index (-1: none)
 };
 
 // The primitives of one mesh instance (one node) that name the same attribute accessors share
@@ -191,6 +193,40 @@ Expected<AccessorView> attribute(const tg::Model& model, const tg::Primitive& pr
   *present = it != prim.attributes.end();
   if (!*present) return AccessorView{};
   return viewAccessor(model, it->second, where + " " + name);
+}
+
+double linearToSrgb(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+double unitFactor(double v) {
+  return std::isfinite(v) ? std::clamp(v, 0.0, 1.0) : 1.0;
+}
+
+// glTF's material `index` as a MeshMaterial; -1 is glTF's default material (white, metallic
+// 1, roughness 1) with no name.
+MeshMaterial meshMaterial(const tg::Model& model, int index) {
+  MeshMaterial out{"", glm::vec3(1.0f), 1.0f, 1.0f};
+  if (index < 0) return out;
+  const tg::Material& m = model.materials[size_t(index)];
+  out.name = m.name.empty() ? "material_" + std::to_string(index) : m.name;
+  const std::vector<double>& c = m.pbrMetallicRoughness.baseColorFactor;
+  for (int k = 0; k < 3 && size_t(k) < c.size(); ++k)
+    out.baseColor[k] = float(linearToSrgb(std::isfinite(c[size_t(k)]) ? c[size_t(k)] : 1.0));
+  out.roughness = float(unitFactor(m.pbrMetallicRoughness.roughnessFactor));
+  out.metallic = float(unitFactor(m.pbrMetallicRoughness.metallicFactor));
+  return out;
+}
+
+// Counts the triangles a primitive added in the run of its material.
+void addToParts(const tg::Model& model, int material, size_t triangles, MeshBuilder* out) {
+  if (triangles == 0) return;
+  if (out->parts.empty() || out->partMaterial.back() != material) {
+    out->parts.push_back({0, meshMaterial(model, material)});
+    out->partMaterial.push_back(material);
+  }
+  out->parts.back().triangleCount += triangles;
 }
 
 Status addPrimitive(const tg::Model& model, const tg::Primitive& prim, const glm::dmat4& world,
@@ -224,6 +260,10 @@ Status addPrimitive(const tg::Model& model, const tg::Primitive& prim, const glm
     return Error{where +
                  " TEXCOORD_0 must be VEC2 of FLOAT (or normalised unsigned byte/short) "
                  "with one entry per position"};
+
+  if (prim.material < -1 || prim.material >= int(model.materials.size()))
+    return Error{where + " names material " + std::to_string(prim.material) + ", but there are " +
+                 std::to_string(model.materials.size()) + " materials"};
 
   std::vector<uint32_t> indices;
   if (prim.indices >= 0) {
@@ -273,6 +313,7 @@ Status addPrimitive(const tg::Model& model, const tg::Primitive& prim, const glm
     if (flip) std::swap(b, c);
     out->mesh.triangles.push_back({uint32_t(base + a), uint32_t(base + b), uint32_t(base + c)});
   };
+  const size_t trianglesBefore = out->mesh.triangles.size();
   const size_t n = indices.size();
   if (mode == TINYGLTF_MODE_TRIANGLES) {
     if (n % 3 != 0)
@@ -294,6 +335,7 @@ Status addPrimitive(const tg::Model& model, const tg::Primitive& prim, const glm
       if (a != b && b != c && a != c) emit(a, b, c);
     }
   }
+  addToParts(model, prim.material, out->mesh.triangles.size() - trianglesBefore, out);
   return {};
 }
 
@@ -402,8 +444,8 @@ int addAccessor(tg::Model* model, int view, int componentType, size_t count, int
 
 }  // namespace
 
-Expected<TriMesh> readGltf(std::string_view bytes, bool binary,
-                           const std::filesystem::path& resourceDirectory) {
+Expected<MeshWithParts> readGltf(std::string_view bytes, bool binary,
+                                 const std::filesystem::path& resourceDirectory) {
   if (bytes.size() > UINT32_MAX) return Error{"larger than 4 GiB, which glTF does not allow"};
   tg::TinyGLTF loader;
   loader.SetImageLoader(ignoreImage, nullptr);
@@ -454,7 +496,7 @@ Expected<TriMesh> readGltf(std::string_view bytes, bool binary,
   }
   if (std::find(builder.hasUv.begin(), builder.hasUv.end(), 1) == builder.hasUv.end())
     mesh.uvs.clear();
-  return std::move(builder.mesh);
+  return MeshWithParts{std::move(builder.mesh), std::move(builder.parts)};
 }
 
 namespace {

@@ -190,6 +190,8 @@ Expected<PreparedMesh> prepareObj(std::string_view bytes) {
   ObjIndexCheck vCheck, tCheck, nCheck;
   std::vector<std::string_view> tokens, parts;
   std::vector<long long> corners;
+  size_t triangles = 0;
+  std::vector<std::pair<size_t, std::string>> materialRuns;  // first triangle, usemtl name
   LineReader lines(bytes);
   std::string_view line;
   while (lines.next(&line)) {
@@ -258,9 +260,17 @@ Expected<PreparedMesh> prepareObj(std::string_view bytes) {
       appendJoined(&out.bytes, tokens, 0, tokens.size());
       hashCorners(&out.polygonHash, corners);
       ++nf;
+      triangles += corners.size() - 2;  // as toTriMesh fans the polygon
+    } else if (kw == "usemtl") {
+      // The name is the rest of the line: names with spaces exist in the wild.
+      std::string name;
+      for (size_t k = 1; k < tokens.size(); ++k) name.append(k > 1 ? " " : "").append(tokens[k]);
+      if (materialRuns.empty() && triangles > 0) materialRuns.push_back({0, ""});
+      if (materialRuns.empty() || materialRuns.back().second != name)
+        materialRuns.push_back({triangles, std::move(name)});
     }
-    // Groups, smoothing, materials, lines, points and free-form geometry carry nothing a
-    // TriMesh holds; mtllib in particular would make OpenMesh open files.
+    // Groups, smoothing, material libraries, lines, points and free-form geometry carry
+    // nothing a TriMesh holds; mtllib in particular would make OpenMesh open files.
   }
   if (Status st = checkObjRange(vCheck, nv, "vertex"); !st.ok()) return st.error();
   if (Status st = checkObjRange(tCheck, nvt, "texture coordinate"); !st.ok()) return st.error();
@@ -270,6 +280,10 @@ Expected<PreparedMesh> prepareObj(std::string_view bytes) {
                  "least one 'f' line"};
   out.vertexCount = nv;
   out.faceCount = nf;
+  for (size_t r = 0; r < materialRuns.size(); ++r) {
+    const size_t end = r + 1 < materialRuns.size() ? materialRuns[r + 1].first : triangles;
+    out.parts.push_back({end - materialRuns[r].first, MeshMaterial{materialRuns[r].second}});
+  }
   return out;
 }
 

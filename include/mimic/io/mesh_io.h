@@ -41,6 +41,17 @@
 // must add up to the mesh's triangles and their names be distinct identifiers ([A-Za-z0-9_-]).
 // The glTF reader joins the vertices of primitives that share their attribute accessors (as
 // the writer's parts do), so a file with parts reads back as the mesh that was written.
+// readMeshWithParts also returns the parts a file gives its triangles, in the mesh's triangle
+// order: glTF, one run per primitive's material (consecutive primitives with the same material
+// form one run; baseColorFactor back to sRGB, roughness and metallic factors clamped to
+// [0, 1]; a primitive without a material gets glTF's default one, white, metallic 1,
+// roughness 1); OBJ, one run per `usemtl` (names only: the .mtl is not read, so the colours
+// are MeshMaterial's defaults). A file that gives no triangle a material (PLY, OFF, STL, OBJ
+// without usemtl, glTF without materials) has no parts. Names are made to pass
+// validateMeshParts, so what was read can be written again: characters outside
+// [A-Za-z0-9_-] become '_', an unnamed material is `material_N` (glTF's index N) or `default`
+// (no material), and a name met again in a later run gets `_2`, `_3`, ... So Mimic's own
+// files read back with the parts that were written.
 //
 // Thread safety: OpenMesh's readers and writers are process-wide singletons with state, so
 // Mimic serialises its calls into them; the functions below may be called from any thread.
@@ -94,6 +105,19 @@ struct MeshPart {
 
 // Checks parts against a mesh of `triangles` triangles (see "Parts and materials" above).
 Status validateMeshParts(const std::vector<MeshPart>& parts, size_t triangles);
+
+// A mesh and the parts its file gives its triangles (empty: none; see "Parts and materials").
+struct MeshWithParts {
+  TriMesh mesh;
+  std::vector<MeshPart> parts;  // passes validateMeshParts(parts, mesh.triangleCount())
+};
+
+// readMesh and readMeshFromBytes, keeping the file's parts.
+Expected<MeshWithParts> readMeshWithParts(const std::filesystem::path& path,
+                                          const MeshReadOptions& options = {});
+Expected<MeshWithParts> readMeshWithPartsFromBytes(const std::string& bytes, MeshFormat format,
+                                                   const std::string& sourceName,
+                                                   const MeshReadOptions& options = {});
 
 struct MeshWriteOptions {
   std::string name = "mimic_face";  // mesh/node name in formats that have one (glTF)
