@@ -25,6 +25,7 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include "mimic/io/mesh_io.h"
 #include "mimic/render/camera.h"
 #include "mimic/render/offscreen_renderer.h"
 #include "mimic/render/png_io.h"
@@ -560,7 +561,7 @@ TEST_F(RenderTest, AnInteriorSurfaceFillsAnOpeningWithItsOwnMaterial) {
   const glm::ivec2 centre = pixelOf(s.camera, {0.0f, 0.0f, 0.0f});
   const glm::ivec2 beside = pixelOf(s.camera, {0.0f, 8.0f, 0.0f});
   EXPECT_TRUE(std::isinf(open.depth[open.pixel(centre.x, centre.y)]));
-  s.interior = &slit;
+  s.interiors = {&slit, 1};
   const RenderResult filled = render(s);
   EXPECT_TRUE(std::isfinite(filled.depth[filled.pixel(centre.x, centre.y)]));
   const float inside = luminance(filled.rgba, filled.pixel(centre.x, centre.y));
@@ -575,6 +576,48 @@ TEST_F(RenderTest, AnInteriorSurfaceFillsAnOpeningWithItsOwnMaterial) {
   const Status st = s.validate();
   ASSERT_FALSE(st.ok());
   EXPECT_THAT(st.error().message, HasSubstr("interior"));
+}
+
+TEST_F(RenderTest, SeveralInteriorsAreEachDrawnWithTheirOwnMaterial) {
+  // Two slits cut out of a plane, one interior each: a blue one left of the centre, a green
+  // one right of it (a mesh file's parts). Each shows its own colour; the second's error
+  // messages name it.
+  TriMesh plane = makePlane(40.0f, 40);
+  InteriorSurface parts[2];
+  parts[0].material = {{0.1f, 0.2f, 0.9f}, 0.0f, 0.8f, 0.0f};
+  parts[1].material = {{0.1f, 0.9f, 0.2f}, 0.0f, 0.8f, 0.0f};
+  std::vector<std::array<uint32_t, 3>> skin;
+  for (const auto& t : plane.triangles) {
+    const glm::vec3 c =
+        (plane.positions[t[0]] + plane.positions[t[1]] + plane.positions[t[2]]) / 3.0f;
+    if (std::abs(c.y) < 2.0f && std::abs(c.x) > 2.0f && std::abs(c.x) < 12.0f)
+      parts[c.x < 0.0f ? 0 : 1].triangles.push_back(t);
+    else
+      skin.push_back(t);
+  }
+  ASSERT_FALSE(parts[0].triangles.empty());
+  ASSERT_FALSE(parts[1].triangles.empty());
+  plane.triangles = skin;
+  RenderScene s = sphereScene();
+  s.mesh = &plane;
+  s.interiors = parts;
+  const RenderResult r = render(s);
+  const size_t left = 4 * r.pixel(pixelOf(s.camera, {-7.0f, 0.0f, 0.0f}).x,
+                                  pixelOf(s.camera, {-7.0f, 0.0f, 0.0f}).y);
+  const size_t right =
+      4 * r.pixel(pixelOf(s.camera, {7.0f, 0.0f, 0.0f}).x, pixelOf(s.camera, {7.0f, 0.0f, 0.0f}).y);
+  EXPECT_GT(r.rgba[left + 2], r.rgba[left + 1] + 40);    // blue over green
+  EXPECT_GT(r.rgba[right + 1], r.rgba[right + 2] + 40);  // green over blue
+  EXPECT_GT(r.rgba[right + 1], r.rgba[right] + 40);
+  // The same scene with the two swapped swaps the colours: nothing is drawn twice or merged.
+  std::swap(parts[0].material, parts[1].material);
+  const RenderResult swapped = render(s);
+  EXPECT_GT(swapped.rgba[left + 1], swapped.rgba[left + 2] + 40);
+  EXPECT_GT(swapped.rgba[right + 2], swapped.rgba[right + 1] + 40);
+  parts[1].material.roughness = 0.0f;
+  const Status st = s.validate();
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message, HasSubstr("interior 1 material: roughness"));
 }
 
 TEST_F(RenderTest, AnInteriorsOwnVerticesAreDrawnWhereTheyAreAndItsShadeDarkensThem) {
@@ -603,7 +646,7 @@ TEST_F(RenderTest, AnInteriorsOwnVerticesAreDrawnWhereTheyAreAndItsShadeDarkensT
   plane.triangles = skin;
   RenderScene s = sphereScene();
   s.mesh = &plane;
-  s.interior = &back;
+  s.interiors = {&back, 1};
   const glm::ivec2 centre = pixelOf(s.camera, {0.0f, 0.0f, 0.0f});
   const glm::ivec2 beside = pixelOf(s.camera, {0.0f, 8.0f, 0.0f});
   const RenderResult lit = render(s);
@@ -995,6 +1038,48 @@ TEST(SnapshotCommandTest, RendersTheMeshWithWrinklesAndPoints) {
   EXPECT_GT(chin.x, 240);  // the marker's yellow
   EXPECT_GT(chin.y, 200);
   EXPECT_LT(chin.z, 60);
+}
+
+TEST(SnapshotCommandTest, AFilesPartsAreDrawnWithTheirMaterials) {
+  // A sphere whose front cap is a second part: in a GLB with a blue material it shows blue;
+  // in an OBJ (names only) named as Mimic's mouth interior it shows that dark red; without
+  // parts (OFF) it is skin like the rest.
+  TempDir dir;
+  TriMesh sphere = makeSphere(kRadius, 32, 64);
+  std::vector<std::array<uint32_t, 3>> body, cap;
+  for (const auto& t : sphere.triangles) {
+    const float z =
+        (sphere.positions[t[0]].z + sphere.positions[t[1]].z + sphere.positions[t[2]].z) / 3.0f;
+    (z > 0.8f * kRadius ? cap : body).push_back(t);
+  }
+  ASSERT_FALSE(cap.empty());
+  sphere.triangles = body;
+  sphere.triangles.insert(sphere.triangles.end(), cap.begin(), cap.end());
+  MeshWriteOptions blue;
+  blue.parts = {{body.size(), {"skin", {0.8f, 0.62f, 0.54f}, 0.5f, 0.0f}},
+                {cap.size(), {"paint", {0.1f, 0.2f, 0.9f}, 0.6f, 0.0f}}};
+  ASSERT_TRUE(writeMesh(dir.path() / "parts.glb", sphere, blue));
+  MeshWriteOptions mouth = blue;
+  mouth.parts[1].material.name = "mouth_interior";
+  ASSERT_TRUE(writeMesh(dir.path() / "parts.obj", sphere, mouth));
+  ASSERT_TRUE(writeMesh(dir.path() / "plain.off", sphere));
+  auto centre = [&](const char* file) {
+    const CommandResult r = runMimic("snapshot '" + (dir.path() / file).string() + "' --out '" +
+                                         (dir.path() / "shot.png").string() + "' --size 120x120",
+                                     dir.path());
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    Expected<RgbaImage> image = readPng(dir.path() / "shot.png");
+    EXPECT_TRUE(image.ok());
+    if (!image) return glm::ivec3(-1);
+    const size_t i = 4 * (60 * 120 + 60);
+    return glm::ivec3(image->rgba[i], image->rgba[i + 1], image->rgba[i + 2]);
+  };
+  const glm::ivec3 skin = centre("plain.off"), painted = centre("parts.glb"),
+                   inside = centre("parts.obj");
+  EXPECT_GT(skin.r, skin.b + 40) << skin.r << " " << skin.b;
+  EXPECT_GT(painted.b, painted.r + 40) << painted.r << " " << painted.b;
+  EXPECT_GT(inside.r, inside.b + 5) << inside.r << " " << inside.b;  // a dark red
+  EXPECT_LT(inside.r + inside.g + inside.b, (skin.r + skin.g + skin.b) / 3);
 }
 
 TEST(SnapshotCommandTest, BadInputsFailNamingTheFile) {

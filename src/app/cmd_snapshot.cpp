@@ -1,6 +1,9 @@
 // mimic snapshot MESH --out FILE.png: one picture of a mesh from the offscreen renderer, with
 // optional wrinkle polylines and characteristic points (the JSON `mimic export-wrinkles`
-// writes: {"wrinkles": {"name": [[x, y, z], ...]}, "points": {"name": [x, y, z]}}).
+// writes: {"wrinkles": {"name": [[x, y, z], ...]}, "points": {"name": [x, y, z]}}). A file
+// with parts (Mimic's skin and mouth interior) draws its first part as skin and the others
+// with their own materials.
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -12,6 +15,7 @@
 #include "command.h"
 #include "image_size.h"
 #include "mimic/io/mesh_io.h"
+#include "mimic/mask/mouth_cavity.h"
 #include "mimic/util/atomic_file.h"
 #include "mimic/util/json_reader.h"
 #ifdef MIMIC_HAVE_RENDER
@@ -93,6 +97,35 @@ Expected<std::vector<Marker>> readMarkers(const std::string& path, float radius)
   return markers;
 }
 
+// A file's material as the renderer draws an interior: diffuse with a dielectric sheen (the
+// shading model has no metals, so metallic only takes the sheen away).
+SkinMaterial drawnMaterial(const MeshMaterial& m) {
+  return {m.baseColor, 0.0f, std::clamp(m.roughness, 0.05f, 1.0f), 0.5f * (1.0f - m.metallic)};
+}
+
+// Splits a mesh file's parts for drawing: the first part stays the mesh, drawn as skin; each
+// other part becomes an interior on the same vertices with its file's material. OBJ carries
+// only the materials' names (Mimic writes no .mtl), so Mimic's own mouth gets its material by
+// name there.
+std::vector<InteriorSurface> splitParts(TriMesh* mesh, const std::vector<MeshPart>& parts,
+                                        bool namesOnly) {
+  std::vector<InteriorSurface> out;
+  if (parts.size() < 2) return out;
+  size_t first = parts[0].triangleCount;
+  for (size_t i = 1; i < parts.size(); ++i) {
+    MeshMaterial m = parts[i].material;
+    if (namesOnly && m.name == kMouthInteriorMaterialName) m = mouthInteriorMeshMaterial();
+    InteriorSurface in;
+    in.material = drawnMaterial(m);
+    const auto begin = mesh->triangles.begin() + ptrdiff_t(first);
+    in.triangles.assign(begin, begin + ptrdiff_t(parts[i].triangleCount));
+    first += parts[i].triangleCount;
+    out.push_back(std::move(in));
+  }
+  mesh->triangles.resize(parts[0].triangleCount);
+  return out;
+}
+
 int runSnapshot(const SnapshotOpts& o) {
   const std::optional<std::pair<int, int>> size = parseImageSize(o.size);
   if (!size)
@@ -106,12 +139,18 @@ int runSnapshot(const SnapshotOpts& o) {
 
   MeshReadOptions readOptions;
   readOptions.requireManifold = false;  // a picture of anything that has triangles
-  Expected<TriMesh> mesh = readMesh(o.mesh, readOptions);
-  if (!mesh) return fail(kName, mesh.error().message);
-  if (mesh->triangleCount() == 0) return fail(kName, o.mesh + ": the mesh has no triangles");
+  Expected<MeshWithParts> file = readMeshWithParts(o.mesh, readOptions);
+  if (!file) return fail(kName, file.error().message);
+  TriMesh* mesh = &file->mesh;
+  const size_t triangles = mesh->triangleCount();
+  if (triangles == 0) return fail(kName, o.mesh + ": the mesh has no triangles");
+  const Expected<MeshFormat> format = meshFormatFromPath(o.mesh);
+  const std::vector<InteriorSurface> others =
+      splitParts(mesh, file->parts, format && *format == MeshFormat::Obj);
 
   RenderScene scene;
-  scene.mesh = &*mesh;
+  scene.mesh = mesh;
+  scene.interiors = others;
   scene.wireframe = o.wireframe;
   if (!o.lines.empty()) {
     Expected<std::vector<Polyline>> lines = readLines(o.lines, o.lineWidth);
@@ -135,9 +174,10 @@ int runSnapshot(const SnapshotOpts& o) {
   if (!image) return fail(kName, "cannot render " + o.mesh + ": " + image.error().message);
   if (Status st = writePng(o.out, image->width, image->height, image->rgba); !st)
     return fail(kName, st.error().message);
-  std::cout << o.out << ": " << width << "x" << height << ", " << mesh->triangleCount()
-            << " triangles, " << scene.lines.size() << " lines, " << scene.markers.size()
-            << " markers (" << (*renderer)->context().glRenderer() << ")\n";
+  std::cout << o.out << ": " << width << "x" << height << ", " << triangles << " triangles"
+            << (others.empty() ? "" : " in " + std::to_string(others.size() + 1) + " parts") << ", "
+            << scene.lines.size() << " lines, " << scene.markers.size() << " markers ("
+            << (*renderer)->context().glRenderer() << ")\n";
   return kExitOk;
 }
 

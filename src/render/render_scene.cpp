@@ -1,7 +1,9 @@
 #include "mimic/render/render_scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 
 #include "mimic/mask/mouth_cavity.h"
 
@@ -53,6 +55,32 @@ Status checkOverlays(const RenderScene& scene) {
   return {};
 }
 
+// One interior against the mesh it is drawn with; errors name it ("interior", or "interior k"
+// when it is not the first).
+Status checkInterior(const InteriorSurface& in, size_t k, const TriMesh& mesh) {
+  const std::string name = k == 0 ? "interior" : "interior " + std::to_string(k);
+  const size_t count = mesh.positions.size() + in.positions.size();
+  for (size_t t = 0; t < in.triangles.size(); ++t)
+    for (uint32_t v : in.triangles[t])
+      if (v >= count)
+        return Error{name + ": triangle " + std::to_string(t) + " uses vertex " +
+                     std::to_string(v) + " of " + std::to_string(count) + " (the mesh's " +
+                     std::to_string(mesh.positions.size()) + " and its own " +
+                     std::to_string(in.positions.size()) + ")"};
+  for (size_t i = 0; i < in.positions.size(); ++i)
+    if (!finite(in.positions[i]))
+      return Error{name + ": position " + std::to_string(i) + " is not finite"};
+  if (!in.shade.empty() && in.shade.size() != in.positions.size())
+    return Error{name + ": shade must be empty or one per own vertex (" +
+                 std::to_string(in.positions.size()) + "), got " + std::to_string(in.shade.size())};
+  for (size_t i = 0; i < in.shade.size(); ++i)
+    if (!(in.shade[i] >= 0.0f && in.shade[i] <= 1.0f))
+      return Error{name + ": shade " + std::to_string(i) + " must be in [0, 1]"};
+  if (!(in.material.roughness > 0.0f && in.material.roughness <= 1.0f))
+    return Error{name + " material: roughness must be in (0, 1]"};
+  return {};
+}
+
 }  // namespace
 
 void setMouthInterior(const MouthCavity& cavity, std::span<const glm::vec3> skin,
@@ -77,32 +105,12 @@ Status RenderScene::validate() const {
         if (v >= mesh->positions.size())
           return Error{"mesh: triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
                        " of " + std::to_string(mesh->positions.size())};
-    if (interior) {
-      const size_t count = mesh->positions.size() + interior->positions.size();
-      for (size_t t = 0; t < interior->triangles.size(); ++t)
-        for (uint32_t v : interior->triangles[t])
-          if (v >= count)
-            return Error{"interior: triangle " + std::to_string(t) + " uses vertex " +
-                         std::to_string(v) + " of " + std::to_string(count) + " (the mesh's " +
-                         std::to_string(mesh->positions.size()) + " and its own " +
-                         std::to_string(interior->positions.size()) + ")"};
-      for (size_t i = 0; i < interior->positions.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-          if (!std::isfinite(interior->positions[i][c]))
-            return Error{"interior: position " + std::to_string(i) + " is not finite"};
-      if (!interior->shade.empty() && interior->shade.size() != interior->positions.size())
-        return Error{"interior: shade must be empty or one per own vertex (" +
-                     std::to_string(interior->positions.size()) + "), got " +
-                     std::to_string(interior->shade.size())};
-      for (size_t i = 0; i < interior->shade.size(); ++i)
-        if (!(interior->shade[i] >= 0.0f && interior->shade[i] <= 1.0f))
-          return Error{"interior: shade " + std::to_string(i) + " must be in [0, 1]"};
-      if (!(interior->material.roughness > 0.0f && interior->material.roughness <= 1.0f))
-        return Error{"interior material: roughness must be in (0, 1]"};
-    }
+    for (size_t k = 0; k < interiors.size(); ++k)
+      if (Status st = checkInterior(interiors[k], k, *mesh); !st) return st;
   } else if (!vertexColors.empty()) {
     return Error{"vertexColors given without a mesh"};
-  } else if (interior && !interior->triangles.empty()) {
+  } else if (std::any_of(interiors.begin(), interiors.end(),
+                         [](const InteriorSurface& in) { return !in.triangles.empty(); })) {
     return Error{"interior given without a mesh"};
   }
   if (Status st = checkLights(lights); !st) return st;

@@ -1,6 +1,7 @@
 #include "mimic/render/scene_renderer.h"
 
 #include <cmath>
+#include <memory>
 #include <utility>
 
 #include <glm/geometric.hpp>
@@ -173,13 +174,14 @@ struct SceneRenderer::Impl {
   Programs programs;
   Buffer frameBuffer = makeBuffer();  // the uniform block's storage
   GpuMesh mesh;
-  // The interior (RenderScene::interior) as a mesh of its own: the skin's vertices it uses and
-  // its own, with its own normals and its shade as vertex colours.
-  GpuMesh interior;
+  // Each interior (RenderScene::interiors) as a mesh of its own: the skin's vertices it uses
+  // and its own, with its own normals and its shade as vertex colours. Kept across frames (the
+  // viewer's mouth every frame); interiors[k] draws scene.interiors[k] while k < interiorCount.
+  std::vector<std::unique_ptr<GpuMesh>> interiors;
+  size_t interiorCount = 0;
   TriMesh interiorMesh;
   std::vector<glm::vec3> interiorShade;
   std::vector<uint32_t> interiorRemap;
-  bool hasInterior = false;
   Buffer overlayBuffer = makeBuffer();
   VertexArray overlayVao = makeVertexArray();
   VertexArray emptyVao = makeVertexArray();  // core profile draws need a bound VAO
@@ -192,7 +194,8 @@ struct SceneRenderer::Impl {
   Status ensureGeometryTargets(int width, int height);
   void uploadFrame(const RenderScene& scene, int width, int height);
   void uploadMesh(const RenderScene& scene);
-  void uploadInterior(const RenderScene& scene);
+  void uploadInterior(const TriMesh& skin, const InteriorSurface& in, GpuMesh* out);
+  void drawInteriors(const Program* p, const RenderScene& scene) const;
   void drawBackground(const RenderScene& scene);
   void drawShadedMesh(const RenderScene& scene);
   void drawOverlays(const RenderScene& scene);
@@ -276,14 +279,15 @@ void SceneRenderer::Impl::uploadMesh(const RenderScene& scene) {
   for (size_t i = 0; i < linearColors.size(); ++i)
     linearColors[i] = srgbToLinear(scene.vertexColors[i]);
   mesh.upload(*scene.mesh, linearColors);
-  uploadInterior(scene);
+  interiorCount = scene.interiors.size();
+  while (interiors.size() < interiorCount) interiors.push_back(std::make_unique<GpuMesh>());
+  for (size_t k = 0; k < interiorCount; ++k)
+    uploadInterior(*scene.mesh, scene.interiors[k], interiors[k].get());
 }
 
-void SceneRenderer::Impl::uploadInterior(const RenderScene& scene) {
-  hasInterior = scene.interior && !scene.interior->triangles.empty();
-  if (!hasInterior) return;
-  const InteriorSurface& in = *scene.interior;
-  const size_t n = scene.mesh->positions.size();
+void SceneRenderer::Impl::uploadInterior(const TriMesh& skin, const InteriorSurface& in,
+                                         GpuMesh* out) {
+  const size_t n = skin.positions.size();
   constexpr uint32_t kUnused = ~0u;
   interiorRemap.assign(n + in.positions.size(), kUnused);
   interiorMesh.positions.clear();
@@ -294,13 +298,23 @@ void SceneRenderer::Impl::uploadInterior(const RenderScene& scene) {
       const uint32_t v = in.triangles[t][size_t(k)];
       if (interiorRemap[v] == kUnused) {
         interiorRemap[v] = uint32_t(interiorMesh.positions.size());
-        interiorMesh.positions.push_back(v < n ? scene.mesh->positions[v] : in.positions[v - n]);
+        interiorMesh.positions.push_back(v < n ? skin.positions[v] : in.positions[v - n]);
         const float shade = v < n || in.shade.empty() ? 1.0f : in.shade[v - n];
         interiorShade.push_back(glm::vec3(shade));  // a linear factor, not a colour
       }
       interiorMesh.triangles[t][size_t(k)] = interiorRemap[v];
     }
-  interior.upload(interiorMesh, interiorShade);  // normals from its own triangles
+  out->upload(interiorMesh, interiorShade);  // normals from its own triangles
+}
+
+// With `p` set, each interior gets its material first (the colour pass); without, the bound
+// program draws them all alike (the geometry pass).
+void SceneRenderer::Impl::drawInteriors(const Program* p, const RenderScene& scene) const {
+  for (size_t k = 0; k < interiorCount; ++k) {
+    if (scene.interiors[k].triangles.empty()) continue;
+    if (p) setMaterial(*p, scene.interiors[k].material);
+    interiors[k]->draw();
+  }
 }
 
 void SceneRenderer::Impl::drawBackground(const RenderScene& scene) {
@@ -342,10 +356,7 @@ void SceneRenderer::Impl::drawShadedMesh(const RenderScene& scene) {
     glUniform1f(p.uniform("uWireWidth"), scene.wireWidthPixels);
   }
   mesh.draw();
-  if (hasInterior) {
-    setMaterial(p, scene.interior->material);
-    interior.draw();
-  }
+  drawInteriors(&p, scene);
 }
 
 void SceneRenderer::Impl::drawOverlays(const RenderScene& scene) {
@@ -468,7 +479,7 @@ Status SceneRenderer::drawGeometry(const RenderScene& scene, int width, int heig
         space == NormalSpace::View ? glm::mat3(scene.camera.viewMatrix()) : glm::mat3(1.0f);
     glUniformMatrix3fv(p.uniform("uNormalToOutput"), 1, GL_FALSE, glm::value_ptr(toOutput));
     m.mesh.draw();
-    if (m.hasInterior) m.interior.draw();
+    m.drawInteriors(nullptr, scene);
     glUseProgram(0);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

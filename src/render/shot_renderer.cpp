@@ -69,7 +69,7 @@ Status ShotRenderer::renderFrame(int frame, ShotFrame* out) {
   RenderScene scene;
   scene.mesh = &mesh_;
   setMouthInterior(*cavity_, mesh_.positions, &mouth_);  // behind the lips' opening
-  scene.interior = &mouth_;
+  scene.interiors = {&mouth_, 1};
   scene.camera = camera_;
   scene.lights = sceneLights(evaluator_.scene().lights);
   const RenderOutputs outputs = outputsFor(options_.format);

@@ -321,7 +321,7 @@ Status Viewer::drawViewport(const FrameTarget& target) {
   scene.mesh = &mesh_;
   InteriorSurface mouth;  // behind the lips' opening
   setMouthInterior(*cavity_, mesh_.positions, &mouth);
-  scene.interior = &mouth;
+  scene.interiors = {&mouth, 1};
   const Aabb box = viewBox();
   const float radius = 0.5f * glm::length(box.size()) + glm::length(camera_.target - box.center());
   scene.camera = camera_.toCamera(radius);

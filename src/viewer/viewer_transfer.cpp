@@ -358,7 +358,7 @@ Status TransferPanel::saveDocument(const fs::path& path, bool asCopy) {
 void TransferPanel::decorate(RenderScene& scene) const {
   const TriMesh& face = session_->face();
   scene.mesh = &face;
-  scene.interior = nullptr;  // the mouth strip indexes the sprung face, not this one
+  scene.interiors = {};  // the mouth strip indexes the sprung face, not this one
   scene.lines.clear();
   scene.markers.clear();
   scene.wireframe = false;

@@ -89,8 +89,9 @@ void setMouthInterior(const MouthCavity& cavity, std::span<const glm::vec3> skin
 struct RenderScene {
   const TriMesh* mesh = nullptr;  // may be null: only the background and overlays are drawn
   SkinMaterial material;
-  // Optional, borrowed like the mesh: drawn after it with its own material (no vertex colours).
-  const InteriorSurface* interior = nullptr;
+  // Optional, borrowed like the mesh: each drawn after it with its own material (no vertex
+  // colours), in order: the mouth's interior, or the other parts of a mesh file.
+  std::span<const InteriorSurface> interiors;
   // Optional per-vertex colour multiplied into the albedo (a mask or heat map); sRGB.
   std::vector<glm::vec3> vertexColors;
   std::vector<Polyline> lines;
