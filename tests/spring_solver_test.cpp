@@ -606,6 +606,22 @@ TEST(SpringModel, HingesTakeInteriorEdgesWithTheirWingsInTriangleOrder) {
   bad = mo;
   bad.hingeStiffness = -1.0f;
   EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+  // A wing with no area at rest (its far vertex on the hinge's line) has no fold angle.
+  const std::array<uint32_t, 2> edge = mo.hingeEdges[mo.hingeEdges.size() / 2];
+  std::array<uint32_t, 4> wings{};
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (t[k] == edge[0] && t[(k + 1) % 3] == edge[1]) wings[2] = t[(k + 2) % 3];
+  TriMesh flat = mesh;
+  flat.positions[wings[2]] = 0.5f * (mesh.positions[edge[0]] + mesh.positions[edge[1]]);
+  bad = SpringModelOptions{};
+  bad.hingeEdges = {edge};
+  Expected<SpringModel> flatWing = buildSpringModel(flat, bad);
+  ASSERT_FALSE(flatWing.ok());
+  EXPECT_NE(flatWing.error().message.find("has no area at rest"), std::string::npos)
+      << flatWing.error().message;
+  EXPECT_NE(flatWing.error().message.find(std::to_string(wings[2])), std::string::npos);
+  EXPECT_TRUE(buildSpringModel(mesh, bad).ok());  // the same edge on the unmoved grid
 }
 
 // The step's hinge forces against the energy the solver reports, differentiated numerically:

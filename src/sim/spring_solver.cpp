@@ -9,6 +9,8 @@
 #include <numeric>
 #include <thread>
 
+#include <glm/geometric.hpp>
+
 #include "spring_hinges.h"
 #include "spring_sweep.h"
 
@@ -146,6 +148,15 @@ Status addHinges(const TriMesh& mesh, const SpringModelOptions& o, const Scale& 
   const auto at = [&](uint32_t v) { return &mesh.positions[v].x; };
   for (const std::array<uint32_t, 4>& h : *wings) {
     const std::array<float, 2> areas = hinges::wingAreas2(at(h[0]), at(h[1]), at(h[2]), at(h[3]));
+    // A wing flat at rest has no fold angle, and its fade (a tenth of its |n|^2) would be 0:
+    // 1/fade then divides by zero. Refused below a height of 1e-6 of the hinge edge.
+    const glm::vec3 e = mesh.positions[h[1]] - mesh.positions[h[0]];
+    const float e4 = glm::dot(e, e) * glm::dot(e, e);
+    for (int k = 0; k < 2; ++k)
+      if (!(areas[k] > 1e-12f * e4) || !std::isfinite(areas[k]))
+        return Error{"hinge edge (" + std::to_string(h[0]) + ", " + std::to_string(h[1]) +
+                     "): its triangle with vertex " + std::to_string(h[2 + k]) +
+                     " has no area at rest, so the fold has no angle"};
     m.hinges.push_back({m.inverse[h[0]], m.inverse[h[1]], m.inverse[h[2]], m.inverse[h[3]]});
     m.hingeStiffness.push_back(o.hingeStiffness * 0.5f * (scale(h[0]) + scale(h[1])));
     m.hingeRestAngle.push_back(hinges::dihedralAngle(at(h[0]), at(h[1]), at(h[2]), at(h[3])));
