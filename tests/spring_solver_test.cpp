@@ -87,6 +87,18 @@ TEST(SpringModel, RejectsBadInput) {
   o = {};
   o.stiffnessScale = {1.0f, 2.0f};
   EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  o = {};
+  o.restScale = {1.0f, 2.0f};
+  EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  o.restScale.assign(16, 1.0f);
+  EXPECT_TRUE(buildSpringModel(grid(4, 4), o).ok());
+  o.restScale[3] = -0.5f;
+  EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  o.restScale[3] = std::nanf("");
+  EXPECT_FALSE(buildSpringModel(grid(4, 4), o).ok());
+  SpringModel short_ = *buildSpringModel(grid(4, 4));
+  short_.restScale.resize(3);
+  EXPECT_FALSE(SpringSolver::create(short_, {}).ok());
   SpringSolverOptions so;
   so.safety = 1.5f;
   EXPECT_FALSE(SpringSolver::create(*buildSpringModel(grid(4, 4)), so).ok());
@@ -107,8 +119,10 @@ TEST(SpringSolver, ZeroForceLeavesTheFaceExactlyAtRest) {
 }
 
 // eq. 9 stepped the plain way, in double, straight from the model: forces summed over all
-// springs first, then symplectic Euler with the exact damping decay.
+// springs first, then symplectic Euler with the exact damping decay. The rest feedback's scale
+// per mesh vertex (empty: 1) is taken from the options, not from the model.
 std::vector<glm::dvec3> referenceSteps(const SpringModel& m, const SpringSolverOptions& so,
+                                       const std::vector<float>& restScale,
                                        std::vector<glm::dvec3> x,
                                        const std::vector<glm::dvec3>& ext, double dt, int steps) {
   const size_t n = m.vertexCount();
@@ -117,8 +131,9 @@ std::vector<glm::dvec3> referenceSteps(const SpringModel& m, const SpringSolverO
     for (size_t i = 0; i < n; ++i) {
       const glm::dvec3 d = glm::dvec3(m.restX[i], m.restY[i], m.restZ[i]) - x[i];
       const glm::dvec3 nn(m.normal[3 * i], m.normal[3 * i + 1], m.normal[3 * i + 2]);
-      f[i] = ext[i] + double(so.restStiffness) * d +
-             double(so.restNormalStiffness) * glm::dot(nn, d) * nn;
+      const double scale = restScale.empty() ? 1.0 : double(restScale[m.order[i]]);
+      f[i] = ext[i] + scale * (double(so.restStiffness) * d +
+                               double(so.restNormalStiffness) * glm::dot(nn, d) * nn);
     }
     for (size_t s = 0; s < m.springCount(); ++s) {
       const glm::dvec3 d = x[m.springB[s]] - x[m.springA[s]];
@@ -140,12 +155,16 @@ TEST(SpringSolver, StepMatchesThePlainEquations) {
   // The solver's single sweep (forces summed in registers, vertices integrated as soon as their
   // springs are done) against eq. 9 summed the plain way in double: the same physics, only the
   // float rounding differs. A grid far from rest with stiffness varying per vertex and a force
-  // on every vertex, so every term and every spring matters.
+  // on every vertex, so every term and every spring matters; the rest feedback scaled per
+  // vertex too.
   const TriMesh mesh = grid(23, 17);
   SpringModelOptions mo;
   mo.stiffnessScale.resize(mesh.vertexCount());
-  for (size_t i = 0; i < mo.stiffnessScale.size(); ++i)
+  mo.restScale.resize(mesh.vertexCount());
+  for (size_t i = 0; i < mo.stiffnessScale.size(); ++i) {
     mo.stiffnessScale[i] = 0.5f + float(i % 7) * 0.3f;
+    mo.restScale[i] = 0.4f + float(i % 5) * 0.45f;
+  }
   SpringSolver solver = makeSolver(mesh, mo);
   const SpringModel& m = solver.model();
   const size_t n = m.vertexCount();
@@ -164,7 +183,7 @@ TEST(SpringSolver, StepMatchesThePlainEquations) {
   }
   const float dt = solver.stableTimeStep();
   for (int k = 0; k < 40; ++k) solver.step(dt);
-  const std::vector<glm::dvec3> expected = referenceSteps(m, {}, x, ext, dt, 40);
+  const std::vector<glm::dvec3> expected = referenceSteps(m, {}, mo.restScale, x, ext, dt, 40);
   const std::vector<glm::vec3> got = solver.positions();
   double worst = 0.0, moved = 0.0;
   for (size_t i = 0; i < n; ++i) {
@@ -261,6 +280,8 @@ TEST(SpringSolver, FusedStepsGiveTheBitsOfSeparateSteps) {
   SpringModelOptions mo;
   mo.stiffnessScale.resize(mesh.vertexCount());
   for (float& k : mo.stiffnessScale) k = 1.5f + u(rng);
+  mo.restScale.resize(mesh.vertexCount());
+  for (float& k : mo.restScale) k = 1.2f + u(rng);
   std::vector<glm::vec3> f(mesh.vertexCount()), p = mesh.positions;
   for (size_t i = 0; i < f.size(); ++i) {
     f[i] = 30.0f * glm::vec3(u(rng), u(rng), u(rng));
@@ -344,9 +365,13 @@ TEST(SpringSolver, ThreadsGiveTheBitsOfOneThread) {
 TEST(SpringSolver, EverySimdKernelGivesTheSameBits) {
   // The portable (SSE2) sweep is the reference; AVX2 and AVX-512, where this CPU has them, must
   // round every operation the same way (no FMA), so renders match across a farm's machines.
+  // The rest feedback varies per vertex (its stiffness rides in the rest data's fourth float).
   const TriMesh mesh = shuffledMesh(grid(37, 29), 8);
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  SpringModelOptions mo;
+  mo.restScale.resize(mesh.vertexCount());
+  for (float& k : mo.restScale) k = 1.0f + 0.8f * u(rng);
   std::vector<glm::vec3> f(mesh.vertexCount()), p = mesh.positions;
   for (size_t i = 0; i < f.size(); ++i) {
     f[i] = 50.0f * glm::vec3(u(rng), u(rng), u(rng));
@@ -356,7 +381,7 @@ TEST(SpringSolver, EverySimdKernelGivesTheSameBits) {
     SpringSolverOptions so;
     so.kernel = kernel;
     EXPECT_TRUE(so.validate().ok()) << simdKernelName(kernel);
-    SpringSolver s = makeSolver(mesh, {}, so);
+    SpringSolver s = makeSolver(mesh, mo, so);
     EXPECT_EQ(s.kernel(), kernel);
     EXPECT_TRUE(s.setExternalForces(f).ok());
     EXPECT_TRUE(s.setPositions(p).ok());
@@ -389,6 +414,48 @@ TEST(SpringSolver, UniformForceTranslatesByForceOverRestStiffness) {
   const auto p = solver.positions();
   for (size_t i = 0; i < p.size(); ++i)
     EXPECT_LT(glm::length(p[i] - mesh.positions[i] - f / so.restStiffness), 1e-3f);
+}
+
+TEST(SpringSolver, RestScaleScalesTheFeedbackPerVertex) {
+  // The same uniform force on a sheet whose rest feedback is scaled by s: every spring stays at
+  // rest length, so the sheet moves by f / (s k_r) along the surface and f / (s (k_r + k_n))
+  // along the normal; the energy and the stable step count s k_r and s k_n.
+  TriMesh mesh = grid(12, 10);
+  mesh.normals.assign(mesh.vertexCount(), glm::vec3(0.0f, 0.0f, 1.0f));
+  SpringSolverOptions so;
+  so.damping = 1.0f;
+  const float s = 2.5f;
+  SpringModelOptions mo;
+  mo.restScale.assign(mesh.vertexCount(), s);
+  SpringSolver solver = makeSolver(mesh, mo, so);
+  const glm::vec3 f(0.5f, -1.0f, 2.0f);
+  ASSERT_TRUE(solver.setExternalForces(std::vector<glm::vec3>(mesh.vertexCount(), f)).ok());
+  for (int k = 0; k < 300; ++k) solver.advance(1.0f / 30.0f);
+  const double kr = s * so.restStiffness, kn = s * so.restNormalStiffness;
+  const glm::dvec3 expected(f.x / kr, f.y / kr, f.z / (kr + kn));
+  const auto p = solver.positions();
+  for (size_t i = 0; i < p.size(); ++i)
+    EXPECT_LT(glm::length(glm::dvec3(p[i] - mesh.positions[i]) - expected), 1e-4) << i;
+  const double perVertex =
+      0.5 * kr * glm::dot(expected, expected) + 0.5 * kn * expected.z * expected.z;
+  const double n = double(mesh.vertexCount());
+  EXPECT_NEAR(solver.springEnergy(), perVertex * n, 1e-3 * perVertex * n);
+  // Gershgorin per node, computed here from the model: max (2 sum k + s (k_r + k_n)) / m.
+  const SpringModel& m = solver.model();
+  std::vector<double> ksum(m.vertexCount(), 0.0);
+  for (size_t k = 0; k < m.springCount(); ++k) {
+    ksum[m.springA[k]] += m.stiffness[k];
+    ksum[m.springB[k]] += m.stiffness[k];
+  }
+  double lambda = 0.0;
+  for (size_t i = 0; i < ksum.size(); ++i)
+    lambda = std::max(lambda, (2.0 * ksum[i] + kr + kn) / double(m.mass[i]));
+  EXPECT_NEAR(solver.stableTimeStep(), so.safety * 2.0 / std::sqrt(lambda), 1e-6);
+  // Reset to rest leaves the positions exactly at rest (the feedback's stiffness rides in the
+  // rest data's fourth float, not in the positions).
+  solver.resetToRest();
+  EXPECT_EQ(solver.positions(), mesh.positions);
+  EXPECT_EQ(solver.springEnergy(), 0.0);
 }
 
 TEST(SpringSolver, InternalForcesConserveMomentum) {

@@ -312,6 +312,12 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
   for (float s : stiffnessScale)
     if (!std::isfinite(s) || s < 0 || s > 1e3f)
       return Error{"stiffness scales must be in [0, 1000]"};
+  if (!restScale.empty() && restScale.size() != vertexCount)
+    return Error{"rest feedback scale has " + std::to_string(restScale.size()) + " values for " +
+                 std::to_string(vertexCount) + " vertices"};
+  for (float s : restScale)
+    if (!std::isfinite(s) || s < 0 || s > 1e3f)
+      return Error{"rest feedback scales must be in [0, 1000]"};
   if (!std::isfinite(hingeStiffness) || hingeStiffness < 0 || hingeStiffness > 1e9f)
     return Error{"hinge stiffness must be in [0, 1e9]"};
   return {};
@@ -339,6 +345,9 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
     m.restZ[i] = p.z;
   }
   m.mass.assign(nv, o.vertexMass);
+  m.restScale.assign(nv, 1.0f);
+  if (!o.restScale.empty())
+    for (size_t i = 0; i < nv; ++i) m.restScale[i] = o.restScale[m.order[i]];
   const std::vector<glm::vec3> normals = mesh.normals.size() == nv
                                              ? mesh.normals
                                              : computeVertexNormals(mesh.positions, mesh.triangles);
@@ -445,6 +454,7 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   assert(options_.validate().ok());
   const size_t n = model_.vertexCount();
   assert(n <= kMaxSolverVertices);  // the kernels address vertices by 32-bit float offsets
+  assert(model_.restScale.empty() || model_.restScale.size() == n);
   rest_.assign(4 * n, 0.0f);
   normal_.assign(4 * n, 0.0f);
   for (size_t i = 0; i < n; ++i) {
@@ -453,9 +463,11 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
     rest_[4 * i + 2] = model_.restZ[i];
     if (model_.normal.size() == 3 * n)
       for (int c = 0; c < 3; ++c) normal_[4 * i + size_t(c)] = model_.normal[3 * i + size_t(c)];
+    rest_[4 * i + 3] = restStiffness(i);
+    normal_[4 * i + 3] = restNormalStiffness(i);
   }
-  pos_ = rest_;
-  for (auto* v : {&vel_, &force_, &external_}) v->assign(4 * n, 0.0f);
+  for (auto* v : {&pos_, &vel_, &force_, &external_}) v->assign(4 * n, 0.0f);
+  resetToRest();
   invMass_.resize(n);
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
   kernel_ = resolve(options_.kernel);
@@ -526,11 +538,14 @@ Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolve
   if (model.vertexCount() > kMaxSolverVertices)
     return Error{"spring model has " + std::to_string(model.vertexCount()) +
                  " vertices; the solver takes at most " + std::to_string(kMaxSolverVertices)};
+  if (!model.restScale.empty() && model.restScale.size() != model.vertexCount())
+    return Error{"spring model has " + std::to_string(model.restScale.size()) +
+                 " rest feedback scales for " + std::to_string(model.vertexCount()) + " vertices"};
   return SpringSolver(std::move(model), options);
 }
 
 void SpringSolver::computeStableStep() {
-  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
+  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r,i + k_n,i) / m_i.
   // The hinges add their own row sums, at rest (their second-derivative term, k (theta -
   // theta0) d2theta/dx2, is zero there).
   std::vector<double> ksum(model_.vertexCount(), 0.0), hinge(model_.vertexCount(), 0.0);
@@ -541,9 +556,9 @@ void SpringSolver::computeStableStep() {
   hingeRowSums(model_, hinge);
   double lambda = 0.0;
   for (size_t i = 0; i < ksum.size(); ++i)
-    lambda = std::max(
-        lambda, (2.0 * ksum[i] + hinge[i] + options_.restStiffness + options_.restNormalStiffness) /
-                    model_.mass[i]);
+    lambda =
+        std::max(lambda, (2.0 * ksum[i] + hinge[i] + restStiffness(i) + restNormalStiffness(i)) /
+                             model_.mass[i]);
   stableDt_ = lambda > 0.0 ? float(options_.safety * 2.0 / std::sqrt(lambda)) : 1.0f;
 }
 
@@ -605,8 +620,6 @@ void SpringSolver::step(float dt, int count) {
   w.reach = sweepReach_.data();
   w.vertices = n;
   w.springs = sweepA_.size();
-  w.kr = options_.restStiffness;
-  w.kn = options_.restNormalStiffness;
   w.dt = dt;
   const hinges::HingeView hingeView = this->hingeView();
   if (hingeView.count > 0) {
@@ -637,8 +650,19 @@ StepSummary SpringSolver::advance(float frameTime) {
 }
 
 void SpringSolver::resetToRest() {
-  pos_ = rest_;
+  // rest_'s fourth float is the feedback's stiffness; a position's stays 0.
+  for (size_t i = 0; i < pos_.size(); ++i) pos_[i] = i % 4 == 3 ? 0.0f : rest_[i];
   std::fill(vel_.begin(), vel_.end(), 0.0f);
+}
+
+float SpringSolver::restStiffness(size_t i) const {
+  return model_.restScale.empty() ? options_.restStiffness
+                                  : options_.restStiffness * model_.restScale[i];
+}
+
+float SpringSolver::restNormalStiffness(size_t i) const {
+  return model_.restScale.empty() ? options_.restNormalStiffness
+                                  : options_.restNormalStiffness * model_.restScale[i];
 }
 
 SpringState SpringSolver::state() const {
@@ -726,10 +750,10 @@ double SpringSolver::springEnergy() const {
     double along = 0.0;
     for (size_t c = 0; c < 3; ++c) {
       const double d = pos_[i + c] - rest_[i + c];
-      e += 0.5 * options_.restStiffness * d * d;
+      e += 0.5 * rest_[i + 3] * d * d;
       along += double(normal_[i + c]) * d;
     }
-    e += 0.5 * options_.restNormalStiffness * along * along;
+    e += 0.5 * normal_[i + 3] * along * along;
   }
   return e + hinges::energy(hingeView(), pos_.data());
 }

@@ -21,6 +21,7 @@ struct Sweep {
   float* x;  // positions, 4 floats per vertex
   float* v;  // velocities
   float* f;  // minus the spring forces gathered so far this step (zero between steps)
+  // rest and normal carry the node's k_r and k_n in their fourth float.
   const float *ext, *rest, *normal, *decay, *dtInvMass;
   // Springs as float offsets of their ends (4 i for vertex i, so an end is one scaled-index
   // load), sorted by a < b, padded to kGroup.
@@ -30,7 +31,7 @@ struct Sweep {
   // chunk's is `vertices` (it integrates them all).
   const uint32_t* reach;
   size_t vertices, springs;
-  float kr, kn, dt;
+  float dt;
   // An extra force pass of each step (the hinges, spring_hinges.h), or null. pass(passData, x, f)
   // adds minus its forces to f from the step's starting positions, just before the step sweeps
   // chunk passChunk (the first whose reach is a vertex the pass touches, so the step has not

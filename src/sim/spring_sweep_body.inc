@@ -32,6 +32,10 @@ inline F4 operator*(F4 a, F4 b) {
 inline F4 sqrt4(F4 a) {
   return {_mm_sqrt_ps(a.v)};
 }
+// a with its fourth float 0.
+inline F4 xyz(F4 a) {
+  return {_mm_and_ps(a.v, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)))};
+}
 template <int L>
 inline F4 lane(F4 a) {
   return {_mm_shuffle_ps(a.v, a.v, _MM_SHUFFLE(L, L, L, L))};
@@ -80,6 +84,9 @@ inline F4 operator*(F4 a, F4 b) {
 inline F4 sqrt4(F4 a) {
   return {{std::sqrt(a.v[0]), std::sqrt(a.v[1]), std::sqrt(a.v[2]), std::sqrt(a.v[3])}};
 }
+inline F4 xyz(F4 a) {
+  return {{a.v[0], a.v[1], a.v[2], 0.0f}};
+}
 template <int L>
 inline F4 lane(F4 a) {
   return splat(a.v[L]);
@@ -111,7 +118,10 @@ inline F4 overPositive(F4 value, F4 len) {
 // minus the spring force, G = ((0 + cd) + cd') ... - run, so each scatter is one add with a
 // memory operand (G_b += cd) rather than a load, a subtraction and a store; the force is then
 // F = (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) - G, the same value as adding the spring
-// forces (x - y is x + (-y), and negation is exact). Per vertex, symplectic Euler:
+// forces (x - y is x + (-y), and negation is exact). The node's own k_r and k_n are the fourth
+// floats of its rest position and rest normal (k_n (n.d) is computed as k_n splatted times
+// n.d splatted, the same product as the scalar one), and are masked off before d and n are
+// used, so forces, velocities and positions keep a fourth float of 0. Per vertex, symplectic Euler:
 // v = (v + dt F / m) exp(-h dt / m), P += dt v, and G is cleared for the next step.
 //
 // Spring ends are stored as float offsets (4 i), so a position is one load with a scaled
@@ -135,23 +145,25 @@ inline F4 overPositive(F4 value, F4 len) {
   const uint32_t* __restrict B = w.b;
   const float* __restrict K = w.k;
   const float* __restrict L0 = w.len0;
-  const F4 kr = splat(w.kr), dt = splat(w.dt);
-  const float kn = w.kn;
+  const F4 dt = splat(w.dt);
   const auto integrate = [&](size_t from, size_t to) __attribute__((always_inline)) {
     size_t i = from;
 #if defined(__AVX512F__)
     // Four vertices per 512-bit register, each in its own 128-bit lane doing exactly the
     // operations of the 4-float loop below (in-lane shuffles only), so the same bits.
     const __m512i perLane = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
-    const __m512 kr16 = _mm512_set1_ps(w.kr), kn16 = _mm512_set1_ps(kn),
-                 dt16 = _mm512_set1_ps(w.dt);
+    const __m512 dt16 = _mm512_set1_ps(w.dt);
     const auto spread = [&](const float* p) __attribute__((always_inline)) {
       return _mm512_maskz_permutexvar_ps(0xFFFF, perLane, _mm512_maskz_loadu_ps(0x000F, p));
     };
     for (; i + 4 <= to; i += 4) {
       const size_t j = 4 * i;
-      const __m512 x = _mm512_loadu_ps(X + j), n = _mm512_loadu_ps(nrm + j);
-      const __m512 d = _mm512_sub_ps(_mm512_loadu_ps(rest + j), x);
+      const __m512 x = _mm512_loadu_ps(X + j);
+      const __m512 r = _mm512_loadu_ps(rest + j), nk = _mm512_loadu_ps(nrm + j);
+      const __m512 kr16 = _mm512_maskz_permute_ps(0xFFFF, r, 0xFF);
+      const __m512 kn16 = _mm512_maskz_permute_ps(0xFFFF, nk, 0xFF);
+      const __m512 n = _mm512_maskz_mov_ps(0x7777, nk);
+      const __m512 d = _mm512_maskz_sub_ps(0x7777, r, x);
       const __m512 m = _mm512_mul_ps(n, d);
       // dot3 per lane: (x + y) + z in the lane's first float.
       const __m512 dot = _mm512_add_ps(_mm512_add_ps(m, _mm512_maskz_permute_ps(0xFFFF, m, 0x55)),
@@ -170,9 +182,9 @@ inline F4 overPositive(F4 value, F4 len) {
 #endif
     for (; i < to; ++i) {
       const size_t j = 4 * i;
-      const F4 x = load4(X + j), n = load4(nrm + j);
-      const F4 d = load4(rest + j) - x;
-      const F4 feedback = (load4(ext + j) + kr * d) + splat(kn * dot3(n, d)) * n;
+      const F4 x = load4(X + j), r = load4(rest + j), nk = load4(nrm + j);
+      const F4 n = xyz(nk), d = xyz(r - x);
+      const F4 feedback = (load4(ext + j) + lane<3>(r) * d) + (lane<3>(nk) * splat(dot3(n, d))) * n;
       const F4 v = (load4(V + j) + splat(dtm[i]) * (feedback - load4(G + j))) * splat(decay[i]);
       store4(V + j, v);
       store4(X + j, x + dt * v);

@@ -1,8 +1,9 @@
 #pragma once
 // The sprung skin of paper eq. 9, integrated explicitly:
 //   m_i a_i = sum_j k_ij (|P_i P_j| - |P0_i P0_j|) P_i P_j / |P_i P_j| - h v_i + F_ext + F_r,
-//   F_r = k_r (P0_i - P_i) + k_n n0_i n0_i^T (P0_i - P_i)
-// (the paper's feedback F_r = k P_i P0_i, stiffer along the rest normal n0, see below), plus
+//   F_r = s_i (k_r (P0_i - P_i) + k_n n0_i n0_i^T (P0_i - P_i))
+// (the paper's feedback F_r = k P_i P0_i, stiffer along the rest normal n0, see below, scaled
+// per node by s_i, SpringModelOptions::restScale), plus
 // the optional hinges' -k (theta - theta0) dtheta/dP_i (see SpringModelOptions::hingeEdges).
 //
 // Contract. buildSpringModel() turns a triangle mesh into a spring network: one spring per
@@ -42,6 +43,11 @@ struct SpringModelOptions {
   float bendStiffness = 40.0f;        // k of the bending springs
   float vertexMass = 0.05f;           // grams per vertex
   std::vector<float> stiffnessScale;  // optional, per vertex (multiplies k), size = vertices
+  // Optional, per vertex (size = vertices): multiplies the rest feedback's k_r and k_n
+  // (SpringSolverOptions restStiffness, restNormalStiffness) at that node. FaceRig gives each
+  // node its area of skin over kFieldReferenceArea, so the feedback, like the muscles' force
+  // density, is a stiffness per mm^2 and a finer grid is not tied down harder. In [0, 1000].
+  std::vector<float> restScale;
   // Give nodes with stiffer springs proportionally more mass (see buildSpringModel), so a
   // stiff nose does not shrink the whole face's time step, and hinge nodes the mass that keeps
   // them within the stiffest node's bound. Statics are unchanged.
@@ -63,6 +69,7 @@ struct SpringModel {
   std::vector<float> restX, restY, restZ;  // P0, internal order
   std::vector<float> normal;               // rest normals, xyz interleaved, internal order
   std::vector<float> mass;
+  std::vector<float> restScale;  // per vertex, multiplies k_r and k_n (empty: all ones)
   // Signed hinges, internal indices: the shared edge's ends, then the wings (a in the triangle
   // e0 e1 a, b in e1 e0 b, both counter-clockwise), their stiffness and rest angle, and per
   // hinge the wings' |n|^2 below which the hinge fades out (a tenth of the rest values).
@@ -144,7 +151,8 @@ class SpringSolver {
   // deterministic: the same state, forces and dt give the same bits, on any x86-64 (the AVX2
   // and SSE2 kernels run the same IEEE operations) and whether or not the run was interrupted
   // and resumed from a checkpoint. Summation order, per vertex: the rest feedback
-  // (F_ext + k_r (P0 - P) + k_n n n.(P0 - P)) plus the hinge forces (in hinge order) and the
+  // (F_ext + k_r,i (P0 - P) + k_n,i n n.(P0 - P), k_r,i = k_r s_i and k_n,i = k_n s_i in float)
+  // plus the hinge forces (in hinge order) and the
   // spring forces, which are summed in the order of the springs sorted by their smaller end (a
   // vertex's own springs as the smaller end first added together, then to the sum so far); the
   // kernels accumulate the sum negated and subtract it, which is the same value up to the sign
@@ -173,12 +181,15 @@ class SpringSolver {
  private:
   void computeStableStep();
   void buildSweep();
+  float restStiffness(size_t i) const;  // node i's k_r and k_n (internal order)
+  float restNormalStiffness(size_t i) const;
   hinges::HingeView hingeView() const;
 
   SpringModel model_;
   SpringSolverOptions options_;
   // Per-vertex attributes, four floats per vertex (x, y, z, 0): a spring reads each end with
-  // one aligned 16-byte load, in one cache line.
+  // one aligned 16-byte load, in one cache line. rest_ and normal_ carry the node's k_r and
+  // k_n (scaled by restScale) in their fourth float instead, read with the same load.
   std::vector<float> pos_, vel_, force_, external_, rest_, normal_;
   std::vector<float> invMass_;
   std::vector<float> decay_, dtInvMass_;  // per vertex, for the substep decayDt_
