@@ -1,5 +1,6 @@
 #include "mimic/sim/face_rig.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -309,6 +310,61 @@ TEST(FaceRig, ExpressionPresetsDoWhatTheirNamesSay) {
   EXPECT_GT(poseAt("happiness_2", "mouth_corner_r").y, 1.0f);
   EXPECT_GT(poseAt("disgust", "nose_wing_l").y, 0.5f);
   EXPECT_EQ(glm::length(poseAt("neutral", "chin")), 0.0f);
+}
+
+TEST(FaceRig, TheRestFeedbackIsFlooredPerAreaOfSkinAndKeepsTheSubstep) {
+  // Each node's k_r and k_n scaled by max(1, A / kRestReferenceArea) (in the solver's order),
+  // the jaw's drive likewise, and the masses of the larger nodes raised so that the stable
+  // substep is the per-node feedback's. The coarse grid's nodes are up to 3.8 times the
+  // reference; with a reference of 0 the feedback is per node everywhere.
+  const FaceRig& rig = restRig();
+  const std::vector<float> area = restAreaScale(rig.restMesh().mesh, kRestReferenceArea);
+  const SpringModel& m = rig.solver().model();
+  ASSERT_EQ(m.restScale.size(), area.size());
+  for (size_t i = 0; i < area.size(); ++i) ASSERT_EQ(m.restScale[i], area[m.order[i]]) << i;
+  EXPECT_GT(*std::max_element(area.begin(), area.end()), 2.0f);
+  FaceRigOptions perNode = coarse();
+  perNode.restReferenceArea = 0.0;
+  const FaceRig node = *FaceRig::create(referenceMask(), perNode);
+  EXPECT_TRUE(node.solver().model().restScale.empty() ||
+              std::all_of(node.solver().model().restScale.begin(),
+                          node.solver().model().restScale.end(),
+                          [](float s) { return s == 1.0f; }));
+  EXPECT_GE(rig.solver().stableTimeStep(), 0.999f * node.solver().stableTimeStep());
+  for (const ActionInfluence::Jaw& j :
+       node.muscles().influence(*node.muscles().find("jaw_open")).jaws)
+    for (float a : j.areaScale) EXPECT_EQ(a, 1.0f);
+  const ActionInfluence::Jaw& jaw =
+      rig.muscles().influence(*rig.muscles().find("jaw_open")).jaws.at(0);
+  for (size_t k = 0; k < jaw.vertices.size(); ++k)
+    ASSERT_EQ(jaw.areaScale[k], area[jaw.vertices[k]]) << k;
+  FaceRigOptions bad;
+  bad.restReferenceArea = -1.0;
+  EXPECT_FALSE(bad.validate().ok());
+}
+
+TEST(FaceRig, TheCoarseGridsLargerNodesDoNotMoveMuchFurther) {
+  // Mentalis raises the chin on the coarse grid (2 samples per patch, nodes up to 3.8 times
+  // kRestReferenceArea, the chin's 3.0) about as far as on one with 3 (its chin's 1.3): the
+  // floor gives the larger nodes the feedback per area. With the feedback per node everywhere
+  // the coarse grid's chin rose 1.7 times as far.
+  const auto chinRise = [](int samples, double referenceArea) {
+    FaceRigOptions o = coarse();
+    o.tessellation.samplesPerPatch = samples;
+    o.restReferenceArea = referenceArea;
+    FaceRig rig = *FaceRig::create(referenceMask(), o);
+    EXPECT_TRUE(rig.setAmplitude("mentalis", 1.0).ok());
+    EXPECT_TRUE(rig.settle(quickSettle()).converged);
+    uint32_t chin = 0;
+    for (const PointVertex& p : rig.restMesh().points)
+      if (p.id == "chin") chin = p.vertex;
+    return double(rig.positions()[chin].y - rig.restMesh().mesh.positions[chin].y);
+  };
+  const double coarseRise = chinRise(2, kRestReferenceArea);
+  const double finerRise = chinRise(3, kRestReferenceArea);
+  EXPECT_GT(finerRise, 1.0);
+  EXPECT_NEAR(coarseRise / finerRise, 1.0, 0.1);
+  EXPECT_GT(chinRise(2, 0.0) / finerRise, 1.5);  // what the per-node feedback gave
 }
 
 // Muscles live on the mask: on a transferred face (proportions, orientation, triangulation

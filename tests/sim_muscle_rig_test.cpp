@@ -132,6 +132,60 @@ TEST(MuscleRig, ForcesGoWithTheSkinsAreaNotTheMeshDensity) {
   }
 }
 
+TEST(MuscleRig, RestAreaScaleIsFlooredAtOneAndProportionalAboveTheReferenceArea) {
+  // Each node's area (a third of its triangles', computed here triangle by triangle) against a
+  // reference between the coarse face's smallest and largest: at or below it the scale is
+  // exactly 1, above it A / reference (so a node of twice the reference gets 2).
+  const TriMesh& m = face().mesh;
+  std::vector<double> area(m.vertexCount(), 0.0);
+  for (const auto& t : m.triangles) {
+    const glm::dvec3 a(m.positions[t[0]]), b(m.positions[t[1]]), c(m.positions[t[2]]);
+    for (uint32_t v : t) area[v] += glm::length(glm::cross(b - a, c - a)) / 6.0;
+  }
+  std::vector<double> sorted = area;
+  std::sort(sorted.begin(), sorted.end());
+  const double reference = sorted[sorted.size() / 2];
+  const std::vector<float> scale = restAreaScale(m, reference);
+  ASSERT_EQ(scale.size(), m.vertexCount());
+  int floored = 0, scaled = 0, doubled = 0;
+  for (size_t v = 0; v < area.size(); ++v) {
+    if (area[v] <= reference) {
+      ASSERT_EQ(scale[v], 1.0f) << v;
+      ++floored;
+    } else {
+      ASSERT_NEAR(scale[v], area[v] / reference, 1e-5 * area[v] / reference) << v;
+      ++scaled;
+      if (std::abs(area[v] - 2.0 * reference) < 0.05 * reference) {
+        EXPECT_NEAR(scale[v], 2.0, 0.051) << v;
+        ++doubled;
+      }
+    }
+  }
+  EXPECT_GT(floored, 0);
+  EXPECT_GT(scaled, 0);
+  EXPECT_GT(doubled, 0);
+  for (float s : restAreaScale(m, 0.0)) ASSERT_EQ(s, 1.0f);  // 0: per node everywhere
+  // The jaw's drive takes the same scale with jawReferenceArea, and none without (the default).
+  MuscleRigOptions perArea;
+  perArea.jawReferenceArea = reference;
+  const MuscleRig r = *MuscleRig::create(face(), referenceMask(), perArea);
+  const ActionInfluence::Jaw& j = r.influence(*r.find("jaw_open")).jaws.at(0);
+  const ActionInfluence::Jaw& plain = rig().influence(*rig().find("jaw_open")).jaws.at(0);
+  ASSERT_EQ(j.vertices, plain.vertices);
+  bool anyScaled = false;
+  for (size_t k = 0; k < j.vertices.size(); ++k) {
+    EXPECT_EQ(plain.areaScale[k], 1.0f);
+    EXPECT_EQ(j.areaScale[k], scale[j.vertices[k]]);
+    EXPECT_NEAR(j.normalStiffness[k], plain.normalStiffness[k] * j.areaScale[k],
+                1e-5 * j.normalStiffness[k]);
+    anyScaled = anyScaled || j.areaScale[k] > 1.0f;
+  }
+  EXPECT_TRUE(anyScaled);
+  MuscleRigOptions bad;
+  bad.jawReferenceArea = -1.0;
+  EXPECT_FALSE(bad.validate().ok());
+}
+
 // Tangential fields push along the skin, never into it.
 TEST(MuscleRig, LinearSheetAndSphincterForcesLieInTheTangentPlane) {
   for (const char* id : {"zygomatic_major_l", "frontalis_inner_r", "orbicularis_oris_tighten",

@@ -275,6 +275,34 @@ TEST(SkinQuality, TheLipsComeToRestUnderTheTightenerAtTwiceFullAmplitudeOnACoars
   EXPECT_TRUE(s.converged) << s.maxSpeed << " mm/s after " << s.seconds << " s";
 }
 
+// On the coarse tessellations (2 samples per patch, no wrinkle refinement) the nodes carry up
+// to 3.8 (default mask) and 5.0 (transferred) times kRestReferenceArea of skin each, and the
+// muscles' force density pulled them as hard per mm^2 as the default grid's against a rest
+// feedback per node: mentalis folded 6 triangles at amplitude 1 on both faces, and on the
+// transferred one the orbital orbicularis oculi 5 a side, zygomatic minor 2 and 3, jaw_clench
+// 4, happiness_2 4 and really 2 (this settle). With the feedback floored per area they fold
+// nothing.
+TEST(SkinQuality, TheCoarseFacesLargerNodesFoldNothingAtFullAmplitude) {
+  FaceRigOptions coarse;
+  coarse.tessellation.samplesPerPatch = 2;
+  coarse.tessellation.wrinkleRefinement = 1;
+  FaceRig plain = *FaceRig::create(referenceMask(), coarse);
+  EXPECT_EQ(foldsOf(plain, "mentalis", 1.0).size(), 0u);
+  FaceRig transferred = *FaceRig::create(transferredMask(), coarse);
+  for (const char* id : {"orbicularis_oculi_orbital_l", "orbicularis_oculi_orbital_r",
+                         "zygomatic_minor_l", "zygomatic_minor_r", "mentalis", "jaw_clench"})
+    EXPECT_EQ(foldsOf(transferred, id, 1.0).size(), 0u) << id;
+  SettleOptions quick;  // as foldsOf
+  quick.speedTolerance = 0.2;
+  quick.frameTime = 1.0f / 30.0f;
+  for (const char* e : {"happiness_2", "really"}) {
+    transferred.resetToRest();
+    ASSERT_TRUE(transferred.setExpression(e).ok());
+    EXPECT_TRUE(transferred.settle(quick).converged) << e;
+    EXPECT_EQ(turnedOver(transferred.restMesh().mesh, transferred.positions()).size(), 0u) << e;
+  }
+}
+
 // The hinges sit on the lips only: their triangles touch the slit's free rows (or the rings
 // around them), and a hinge's far wing lies one grid step further, so every hinge vertex is
 // within lipHingeRings + 1 rows and columns of the free rows; none without a slit or rings.

@@ -36,6 +36,7 @@ struct PoseOpts {
   double settleSeconds = SettleOptions{}.maxSeconds;
   int density = TessellationOptions{}.samplesPerPatch;
   int refinement = TessellationOptions{}.wrinkleRefinement;
+  bool restPerNode = false;
 };
 
 // "zygomatic_major_l=0.8" -> (id, amount); a bare id means 1.
@@ -124,6 +125,7 @@ int runPose(const PoseOpts& o) {
   if (!emphasis) return fail("pose", emphasis.error().message, kExitUsage);
   options.tessellation.samplesPerPatch = o.density;
   options.tessellation.wrinkleRefinement = o.refinement;
+  if (o.restPerNode) options.restReferenceArea = 0.0;
   Expected<FaceRig> rig = FaceRig::create(mask, options);
   if (!rig) return fail("pose", rig.error().message);
   if (Status st = applyPose(o, *rig); !st) return fail("pose", st.error().message, kExitUsage);
@@ -223,6 +225,8 @@ void addPoseCommand(CLI::App& app, CommandList& commands) {
       ->check(CLI::Range(1, 64));
   sub->add_option("--refinement", o->refinement, "extra density factor around wrinkle lines")
       ->check(CLI::Range(1, 16));
+  sub->add_flag("--rest-per-node", o->restPerNode,
+                "the rest feedback per node everywhere, no floor per area of skin (to compare)");
   commands.push_back({sub, [o] { return runPose(*o); }});
 }
 

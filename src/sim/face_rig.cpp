@@ -43,14 +43,37 @@ std::vector<std::array<uint32_t, 2>> lipHingeEdges(const MaskMesh& mm, int rings
   return interior;
 }
 
+// A rest feedback scaled up at a node (restScale s > 1, a node of more skin than the reference)
+// raises its stable-step bound (B + H + s K) / m (B the springs' row sum 2 sum k, H the hinges',
+// K = k_r + k_n); its mass times (B + s K) / (B + K) keeps it at most the unscaled node's
+// (B + H + K) / m, whatever H, so the face keeps its substep. Statics do not depend on masses.
+void keepTheStableStep(SpringModel& m, double feedback) {
+  if (m.restScale.empty() || feedback <= 0.0) return;
+  std::vector<double> bound(m.vertexCount(), 0.0);
+  for (size_t s = 0; s < m.springCount(); ++s) {
+    bound[m.springA[s]] += 2.0 * m.stiffness[s];
+    bound[m.springB[s]] += 2.0 * m.stiffness[s];
+  }
+  for (size_t i = 0; i < m.vertexCount(); ++i)
+    if (m.restScale[i] > 1.0f)
+      m.mass[i] = float(m.mass[i] * (bound[i] + m.restScale[i] * feedback) / (bound[i] + feedback));
+}
+
 }  // namespace
+
+const double kRestReferenceArea = 7.5;
 
 Status FaceRigOptions::validate() const {
   if (lipHingeRings < 0 || lipHingeRings > 8) return Error{"lip hinge rings must be in [0, 8]"};
+  if (!(restReferenceArea >= 0.0 && restReferenceArea <= 1000.0))
+    return Error{"the rest feedback's reference area must be in [0, 1000] mm^2"};
   if (Status st = tessellation.validate(); !st) return st;
   if (Status st = solver.validate(); !st) return st;
-  // The spring options' per-vertex scale is checked against the mesh in buildSpringModel.
-  return springs.validate(springs.stiffnessScale.size());
+  // The spring options' per-vertex scales are checked against the mesh in buildSpringModel.
+  if (!springs.restScale.empty() && !springs.stiffnessScale.empty() &&
+      springs.restScale.size() != springs.stiffnessScale.size())
+    return Error{"the spring options' stiffness and rest scales differ in size"};
+  return springs.validate(std::max(springs.stiffnessScale.size(), springs.restScale.size()));
 }
 
 Status SettleOptions::validate() const {
@@ -76,13 +99,19 @@ Expected<FaceRig> FaceRig::create(const WrinkleMask& mask, const FaceRigOptions&
   // The jaw carries the rest feedback's anchor with the skin's own anisotropy.
   const double kr = options.solver.restStiffness, kn = options.solver.restNormalStiffness;
   muscleOptions.jawNormalRatio = kr > 0.0 ? std::min(kn / kr, 1000.0) : 0.0;
+  muscleOptions.jawReferenceArea = options.restReferenceArea;
   Expected<MuscleRig> muscles = MuscleRig::create(*rest, mask, muscleOptions);
   if (!muscles) return muscles.error();
   SpringModelOptions springs = options.springs;
   if (options.useSkinZones) springs.stiffnessScale = skinStiffnessScale(*rest, mask);
   springs.hingeEdges = lipHingeEdges(*rest, options.lipHingeRings);
+  if (options.restReferenceArea > 0.0)
+    springs.restScale = restAreaScale(rest->mesh, options.restReferenceArea);
   Expected<SpringModel> model = buildSpringModel(rest->mesh, springs);
   if (!model) return model.error();
+  if (springs.scaleMassWithStiffness)
+    keepTheStableStep(
+        *model, double(options.solver.restStiffness) + double(options.solver.restNormalStiffness));
   Expected<SpringSolver> solver = SpringSolver::create(std::move(*model), options.solver);
   if (!solver) return solver.error();
   return FaceRig(mask, std::move(*rest), std::move(*muscles), std::move(*solver));

@@ -101,6 +101,12 @@ std::vector<double> vertexAreas(const TriMesh& mesh) {
   return area;
 }
 
+// max(1, area / reference): the default grid's nodes, none above the reference, keep the
+// feedback they were calibrated with; only larger ones get more. 1 for a reference of 0.
+double flooredAreaScale(double area, double reference) {
+  return reference > 0.0 ? std::max(1.0, area / reference) : 1.0;
+}
+
 // A Gaussian blur of a per-vertex field over the sprung grid, by arc length along its rows,
 // then along its columns (separable), each sample weighted by the length it stands for so that
 // a graded grid blurs like a uniform one.
@@ -150,7 +156,8 @@ class FieldBuilder {
         surface_(mask.surface()),
         area_(vertexAreas(rest.mesh)),
         smoothing_(options.fieldSmoothing),
-        normalRatio_(options.jawNormalRatio) {}
+        normalRatio_(options.jawNormalRatio),
+        jawReferenceArea_(options.jawReferenceArea) {}
 
   // A field's strength is a force density: a node carries the force of the skin it stands
   // for (strength * A / kFieldReferenceArea for a node of area A), so the same muscle pulls the
@@ -264,7 +271,7 @@ class FieldBuilder {
     j.pivot = 0.5 * (left + right);
     j.axis = direction(right - left);
     j.maxAngle = f.param * M_PI / 180.0;
-    // A displacement target like the rest feedback it works with, so per node (not per area).
+    // A displacement target against the rest feedback, so per area where the feedback is.
     j.stiffness = f.strength;
     glm::dvec3 centroid(0.0);
     double total = 0.0;
@@ -287,11 +294,13 @@ class FieldBuilder {
       if (w <= 1e-6) continue;
       j.vertices.push_back(uint32_t(i));
       j.weights.push_back(float(w));
+      const double a = flooredAreaScale(area_[i], jawReferenceArea_);
+      j.areaScale.push_back(float(a));
       j.offsets.push_back(glm::vec3(x.p - j.pivot));
       j.normals.push_back(glm::vec3(x.n));
       // The anchor moves with the bone wherever the jaw acts, so the skin's target is P + w D
       // whatever its normal (a part-carried anchor made it depend on each node's normal).
-      j.normalStiffness.push_back(float(j.stiffness * normalRatio_ * w));
+      j.normalStiffness.push_back(float(j.stiffness * normalRatio_ * w * a));
       centroid += w * x.p;
       total += w;
     }
@@ -350,6 +359,7 @@ class FieldBuilder {
   std::vector<double> area_;
   double smoothing_;
   double normalRatio_;
+  double jawReferenceArea_;
 };
 
 glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
@@ -365,6 +375,8 @@ Status MuscleRigOptions::validate() const {
     return Error{"muscle rig: field smoothing must be in [0, 100] mm"};
   if (!(jawNormalRatio >= 0.0 && jawNormalRatio <= 1000.0))
     return Error{"muscle rig: the jaw's normal stiffness ratio must be in [0, 1000]"};
+  if (!(jawReferenceArea >= 0.0 && jawReferenceArea <= 1000.0))
+    return Error{"muscle rig: the jaw's reference area must be in [0, 1000] mm^2"};
   return {};
 }
 
@@ -412,8 +424,9 @@ void MuscleRig::forces(const std::vector<double>& amplitudes, std::vector<glm::v
         const glm::dvec3 off(j.offsets[k]);
         const glm::dvec3 delta = rotate(off, j.axis, angle) - off;
         const glm::dvec3 n(j.normals[k]);
-        out[j.vertices[k]] += glm::vec3(j.stiffness * double(j.weights[k]) * delta +
-                                        double(j.normalStiffness[k]) * glm::dot(n, delta) * n);
+        out[j.vertices[k]] +=
+            glm::vec3(j.stiffness * double(j.weights[k]) * double(j.areaScale[k]) * delta +
+                      double(j.normalStiffness[k]) * glm::dot(n, delta) * n);
       }
     }
   }
@@ -436,6 +449,14 @@ double fieldZoneWeight(const ForceField& field, glm::dvec2 uv) {
   if (field.type == ForceType::Linear)
     return sweptZoneWeight(field.zone, field.origin, field.param, uv);
   return zoneWeight(field.zone, uv);
+}
+
+std::vector<float> restAreaScale(const TriMesh& mesh, double referenceArea) {
+  const std::vector<double> area = vertexAreas(mesh);
+  std::vector<float> scale(area.size());
+  for (size_t i = 0; i < area.size(); ++i)
+    scale[i] = float(flooredAreaScale(area[i], referenceArea));
+  return scale;
 }
 
 std::vector<float> skinStiffnessScale(const MaskMesh& rest, const WrinkleMask& mask) {

@@ -23,10 +23,15 @@
 
 namespace mimic {
 
+// The largest node area of the default face (reference mask, default tessellation), mm^2: the
+// grid the mask's strengths are calibrated on (FaceRigOptions::restReferenceArea).
+// Defined in face_rig.cpp.
+extern const double kRestReferenceArea;
+
 struct FaceRigOptions {
   TessellationOptions tessellation;
   SpringModelOptions springs;  // stiffnessScale is filled from the mask's skin zones, hingeEdges
-                               // from lipHingeRings
+                               // from lipHingeRings, restScale from restReferenceArea
   SpringSolverOptions solver;
   bool useSkinZones = true;
   // Signed hinges (SpringModelOptions::hingeEdges) on the interior edges of the triangles that
@@ -34,6 +39,14 @@ struct FaceRigOptions {
   // a lip's free edge folded over onto the skin beside it costs bending energy, so it comes
   // back when the pose is released (docs/muscles.md, the sprung skin). In [0, 8].
   int lipHingeRings = 1;
+  // A floor on the rest feedback per area of skin (and on the jaw's drive, a target against
+  // it): a node of area A above this (mm^2) gets k_r and k_n times A / restReferenceArea
+  // (SpringModelOptions::restScale), a node at or below it keeps them, so a coarse or larger
+  // transferred face's big nodes, which the muscles' force density pulls harder, are not tied
+  // down less per mm^2 than the default grid's, and the default grid, the calibration, is
+  // unchanged (docs/muscles.md, the sprung skin). 0: the feedback per node everywhere.
+  // In [0, 1000].
+  double restReferenceArea = kRestReferenceArea;
 
   Status validate() const;
 };

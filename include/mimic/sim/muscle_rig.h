@@ -24,9 +24,10 @@
 //              short radius, R the zone's long radius in mm)
 //   pucker     F = s w (C + param max(0, n.n_c) n)                  ring + protrusion (n_c the
 //              normal at the ring's centre)
-//   jaw        F = s w D + s r w n (n.D),  D = R(axis, amp*param deg)(P-Q) + Q - P   about the
-//              opening axis (below the joints: the condyles glide), w a band stepping at a mouth
-//              opening, fading laterally; the anchor moves with the bone (r = jawNormalRatio)
+//   jaw        F = s a w D + s a r w n (n.D),  D = R(axis, amp*param deg)(P-Q) + Q - P   about
+//              the opening axis (below the joints: the condyles glide), w a band stepping at a
+//              mouth opening, fading laterally; the anchor moves with the bone (r =
+//              jawNormalRatio); a = max(1, A / jawReferenceArea) (1 when it is 0)
 //   lid        F = -s w g(v) t_v                                    lids close over the eye
 //   line       F = s w (dist/D) T(L(P)-P)/|T(L(P)-P)|              contraction toward a line
 //              (uniform: D the zone centre's distance from the line, at least 2 mm)
@@ -68,9 +69,11 @@ struct ActionInfluence {
     double maxAngle = 0.0;                       // radians at amplitude 1
     double stiffness = 0.0;                      // g/s^2 per mm of displacement
     std::vector<uint32_t> vertices;
-    std::vector<float> weights;
+    std::vector<float> weights;      // the band's weight w, in [0, 1]
+    std::vector<float> areaScale;    // a (see MuscleRigOptions::jawReferenceArea)
     std::vector<glm::vec3> offsets;  // P - pivot
-    // Rest normals, and the drive along them per mm (g/s^2) added to stiffness * weight.
+    // Rest normals, and the drive along them per mm (g/s^2) added to stiffness * weight *
+    // areaScale.
     std::vector<glm::vec3> normals;
     std::vector<float> normalStiffness;
   };
@@ -85,6 +88,10 @@ struct MuscleRigOptions {
   // passes its solver's), so the skin follows the bone (its target is P + w D whatever the
   // normals) instead of being held against the tissue it rides on. In [0, 1000].
   double jawNormalRatio = 20.0;
+  // The jaw's drive floored per area of skin like the rest feedback (restAreaScale,
+  // FaceRigOptions::restReferenceArea, which FaceRig passes): it is a displacement target
+  // against that feedback, so it must scale the same way. mm^2, in [0, 1000]; 0: per node.
+  double jawReferenceArea = 0.0;
   Status validate() const;
 };
 
@@ -119,6 +126,10 @@ class MuscleRig {
 // the way, the weight along the sweep falling linearly from 1 at the centre toward 0 at the
 // origin (a uniformly shortening muscle, docs/muscles.md).
 double fieldZoneWeight(const ForceField& field, glm::dvec2 uv);
+
+// Each vertex's area of skin A (a third of its triangles' area) as max(1, A / referenceArea):
+// the rest feedback's floored scale (FaceRigOptions::restReferenceArea); all ones for 0.
+std::vector<float> restAreaScale(const TriMesh& mesh, double referenceArea);
 
 // Per-vertex multipliers of the spring stiffness from the mask's skin zones
 // (1 + sum_z w_z (k_z - 1), clamped to [0.01, 100]); all ones for a mask without zones.

@@ -44,9 +44,9 @@ struct SpringModelOptions {
   float vertexMass = 0.05f;           // grams per vertex
   std::vector<float> stiffnessScale;  // optional, per vertex (multiplies k), size = vertices
   // Optional, per vertex (size = vertices): multiplies the rest feedback's k_r and k_n
-  // (SpringSolverOptions restStiffness, restNormalStiffness) at that node. FaceRig gives each
-  // node its area of skin over kFieldReferenceArea, so the feedback, like the muscles' force
-  // density, is a stiffness per mm^2 and a finer grid is not tied down harder. In [0, 1000].
+  // (SpringSolverOptions restStiffness, restNormalStiffness) at that node. FaceRig gives a node
+  // larger than the default grid's max(1, A / kRestReferenceArea), so a coarse grid's big nodes
+  // are not tied down less per mm^2 than the default grid's (restAreaScale). In [0, 1000].
   std::vector<float> restScale;
   // Give nodes with stiffer springs proportionally more mass (see buildSpringModel), so a
   // stiff nose does not shrink the whole face's time step, and hinge nodes the mass that keeps
