@@ -401,6 +401,179 @@ TEST(SpringSolver, DampedEnergyDecreases) {
   EXPECT_LT(energy, 1e-2 * initial);
 }
 
+// Two flat n x n sheets of 2 mm cells facing each other `gap` mm apart, the second shifted by
+// (0.5, 0.3) mm (so that its vertices lie over the first's triangles), as the contact surfaces.
+struct TwoSheets {
+  TriMesh mesh;
+  SpringModelOptions options;
+  int n = 0;
+  size_t half = 0;  // the first sheet's vertices, then the second's
+};
+
+TwoSheets twoSheets(int n, float gap) {
+  TwoSheets t;
+  for (int sheet = 0; sheet < 2; ++sheet) {
+    const uint32_t base = uint32_t(t.mesh.positions.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        t.mesh.positions.push_back({2.0f * i + 0.5f * sheet, 2.0f * j + 0.3f * sheet, sheet * gap});
+    auto& tris = sheet == 0 ? t.options.contactFirst : t.options.contactSecond;
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        const uint32_t a = base + uint32_t(j * n + i), b = a + 1, d = a + uint32_t(n), e = d + 1;
+        tris.push_back({a, b, e});
+        tris.push_back({a, e, d});
+      }
+    t.mesh.triangles.insert(t.mesh.triangles.end(), tris.begin(), tris.end());
+  }
+  t.n = n;
+  t.half = size_t(n) * size_t(n);
+  return t;
+}
+
+// Forces pressing the sheets into each other, f along z on each.
+std::vector<glm::vec3> pressing(const TwoSheets& t, float f) {
+  std::vector<glm::vec3> out(t.mesh.positions.size(), glm::vec3(0.0f, 0.0f, f));
+  for (size_t i = t.half; i < out.size(); ++i) out[i].z = -f;
+  return out;
+}
+
+// Whether segment pq crosses triangle abc (Moller-Trumbore on the segment, in double).
+bool segmentCrosses(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& a,
+                    const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 d = q - p, e1 = b - a, e2 = c - a, h = glm::cross(d, e2);
+  const double det = glm::dot(e1, h);
+  if (std::abs(det) < 1e-18) return false;
+  const glm::dvec3 s = p - a, k = glm::cross(s, e1);
+  const double u = glm::dot(s, h) / det, v = glm::dot(d, k) / det, t = glm::dot(e2, k) / det;
+  return u >= 0 && v >= 0 && u + v <= 1 && t >= 0 && t <= 1;
+}
+
+// Pairs of triangles of the two sheets that intersect (an edge of one crosses the other).
+int sheetCrossings(const TwoSheets& t, const std::vector<glm::vec3>& p) {
+  int n = 0;
+  for (const auto& x : t.options.contactFirst)
+    for (const auto& y : t.options.contactSecond)
+      for (int k = 0; k < 3; ++k)
+        if (segmentCrosses(p[x[k]], p[x[(k + 1) % 3]], p[y[0]], p[y[1]], p[y[2]]) ||
+            segmentCrosses(p[y[k]], p[y[(k + 1) % 3]], p[x[0]], p[x[1]], p[x[2]])) {
+          ++n;
+          break;
+        }
+  return n;
+}
+
+TEST(SpringSolver, ContactKeepsPressedSheetsApart) {
+  // Pressed with 400 each, the rest feedback alone (k_r + k_n = 420) would carry each sheet
+  // 0.95 mm: through the other, 1.2 mm away. (Pressed far harder, from 600 on, they are
+  // pushed through: docs/muscles.md, "Contact between the lips".)
+  const TwoSheets t = twoSheets(12, 1.2f);
+  for (const bool contact : {false, true}) {
+    SpringModelOptions mo = t.options;
+    if (!contact) mo.contactFirst.clear();
+    SpringSolver solver = makeSolver(t.mesh, mo);
+    ASSERT_TRUE(solver.setExternalForces(pressing(t, 400.0f)).ok());
+    for (int f = 0; f < 90; ++f) {
+      solver.advance(1.0f / 30.0f);
+      if (contact && f % 10 == 0) EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;
+    }
+    const std::vector<glm::vec3> p = solver.positions();
+    // The middle vertex of the first sheet and the second's vertex beside it.
+    const size_t middle = size_t(t.n / 2) * size_t(t.n + 1);
+    const float through = p[middle].z - p[t.half + middle].z;
+    if (contact) {
+      EXPECT_EQ(sheetCrossings(t, p), 0);
+      EXPECT_LT(through, -0.2f);
+      EXPECT_GT(solver.contactsPushing(), 0u);
+      EXPECT_GT(solver.contactEnergy(), 0.0);
+    } else {
+      EXPECT_GT(through, 0.6f);  // 0.95 + 0.95 - 1.2 = 0.7 mm through
+    }
+  }
+}
+
+TEST(SpringSolver, ContactForcesNeverActAtRest) {
+  // 1.2 mm apart, thickness 0.5: exactly at rest, bit for bit. With a thickness above the gap
+  // the same sheets are pushed apart (the check can fail).
+  const TwoSheets t = twoSheets(10, 1.2f);
+  for (const float thickness : {0.5f, 1.5f}) {
+    SpringModelOptions mo = t.options;
+    mo.contactThickness = thickness;
+    SpringSolver solver = makeSolver(t.mesh, mo);
+    for (int f = 0; f < 30; ++f) solver.advance(1.0f / 30.0f);
+    const auto p = solver.positions();
+    size_t moved = 0;
+    for (size_t i = 0; i < p.size(); ++i) moved += p[i] != t.mesh.positions[i];
+    if (thickness < 1.2f) {
+      EXPECT_EQ(moved, 0u);
+      EXPECT_EQ(solver.kineticEnergy(), 0.0);
+      EXPECT_EQ(solver.contactsPushing(), 0u);
+      EXPECT_EQ(solver.contactEnergy(), 0.0);
+    } else {
+      EXPECT_EQ(moved, p.size());
+    }
+  }
+}
+
+TEST(SpringSolver, ContactAddsNoEnergy) {
+  // Undamped sheets thrown at each other at 60 mm/s each: the energy (kinetic, springs, rest
+  // feedback and the contact's penalty) never rises above what they started with, and they
+  // do not pass through each other.
+  const TwoSheets t = twoSheets(10, 1.2f);
+  SpringSolverOptions so;
+  so.damping = 0.0f;
+  SpringSolver solver = makeSolver(t.mesh, t.options, so);
+  SpringState s = solver.state();
+  for (size_t i = 0; i < solver.model().vertexCount(); ++i)
+    s.velocity[3 * i + 2] = solver.model().order[i] < t.half ? 60.0f : -60.0f;
+  ASSERT_TRUE(solver.setState(s).ok());
+  const auto energy = [&] {
+    return solver.kineticEnergy() + solver.springEnergy() + solver.contactEnergy();
+  };
+  const double initial = energy();
+  size_t pushed = 0;
+  for (int f = 0; f < 60; ++f) {
+    solver.advance(1.0f / 60.0f);
+    pushed += solver.contactsPushing();
+    EXPECT_LE(energy(), initial * 1.001) << "frame " << f;
+    EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << "frame " << f;
+  }
+  EXPECT_GT(pushed, 0u);  // they met
+}
+
+TEST(SpringSolver, ContactSurfacesAreValidated) {
+  TwoSheets t = twoSheets(4, 1.2f);
+  SpringModelOptions o = t.options;
+  o.contactSecond[0][2] = 999;
+  EXPECT_FALSE(buildSpringModel(t.mesh, o).ok());
+  for (const float h : {0.0f, -1.0f, std::nanf("")}) {
+    o = t.options;
+    o.contactThickness = h;
+    EXPECT_FALSE(buildSpringModel(t.mesh, o).ok()) << h;
+  }
+  o = t.options;
+  o.contactStiffness = -1.0f;
+  EXPECT_FALSE(buildSpringModel(t.mesh, o).ok());
+}
+
+TEST(SpringSolver, ContactKeepsTheStableStepAndCopiesWithTheSolver) {
+  // The contact vertices get the mass for the penalty: the stable step is the springs' own.
+  const TwoSheets t = twoSheets(8, 1.2f);
+  SpringModelOptions without = t.options;
+  without.contactFirst.clear();
+  SpringSolver plain = makeSolver(t.mesh, without), solver = makeSolver(t.mesh, t.options);
+  EXPECT_EQ(solver.stableTimeStep(), plain.stableTimeStep());
+  ASSERT_TRUE(solver.setExternalForces(pressing(t, 400.0f)).ok());
+  for (int f = 0; f < 5; ++f) solver.advance(1.0f / 30.0f);
+  SpringSolver copy = solver;
+  for (int f = 0; f < 10; ++f) {
+    solver.advance(1.0f / 30.0f);
+    copy.advance(1.0f / 30.0f);
+  }
+  EXPECT_GT(solver.contactsPushing(), 0u);
+  EXPECT_EQ(copy.state(), solver.state());
+}
+
 TEST(SpringSolver, StableStepScalesWithSqrtOfMassOverStiffness) {
   const TriMesh mesh = grid(8, 8);
   SpringModelOptions light;

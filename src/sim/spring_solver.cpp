@@ -9,6 +9,7 @@
 #include <numeric>
 #include <thread>
 
+#include "spring_contact.h"
 #include "spring_sweep.h"
 
 namespace mimic {
@@ -264,8 +265,37 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
   for (float s : stiffnessScale)
     if (!std::isfinite(s) || s < 0 || s > 1e3f)
       return Error{"stiffness scales must be in [0, 1000]"};
+  for (const auto* surface : {&contactFirst, &contactSecond})
+    for (const auto& t : *surface)
+      for (uint32_t v : t)
+        if (v >= vertexCount)
+          return Error{"contact surface triangle indexes vertex " + std::to_string(v) + " of " +
+                       std::to_string(vertexCount)};
+  if (!std::isfinite(contactThickness) || contactThickness <= 0 || contactThickness > 1e3f)
+    return Error{"contact thickness must be in (0, 1000] mm"};
+  if (!std::isfinite(contactStiffness) || contactStiffness < 0 || contactStiffness > 1e9f)
+    return Error{"contact stiffness must be in [0, 1e9]"};
   return {};
 }
+
+namespace {
+
+// The contact pass runs where both surfaces exist and push.
+bool hasContact(const SpringModel& m) {
+  return !m.contactFirst.empty() && !m.contactSecond.empty() && m.contactStiffness > 0.0f;
+}
+
+// Per vertex, whether it belongs to a contact surface.
+std::vector<uint8_t> contactVertices(const SpringModel& m) {
+  std::vector<uint8_t> in(m.vertexCount(), 0);
+  if (hasContact(m))
+    for (const auto* surface : {&m.contactFirst, &m.contactSecond})
+      for (const auto& t : *surface)
+        for (uint32_t v : t) in[v] = 1;
+  return in;
+}
+
+}  // namespace
 
 Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& o) {
   MeshCheckOptions check;
@@ -338,6 +368,11 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
       if (base[i] > 0.0 && scaled[i] > base[i])
         m.mass[i] = float(o.vertexMass * scaled[i] / base[i]);
   }
+  for (const auto& [from, to] :
+       {std::pair{&o.contactFirst, &m.contactFirst}, std::pair{&o.contactSecond, &m.contactSecond}})
+    for (const auto& t : *from) to->push_back({m.inverse[t[0]], m.inverse[t[1]], m.inverse[t[2]]});
+  m.contactThickness = o.contactThickness;
+  m.contactStiffness = o.contactStiffness;
   // Counting sort by the first endpoint so the spring loop walks memory forward.
   std::vector<uint32_t> count(nv + 1, 0);
   for (const Raw& r : raw) ++count[r.a + 1];
@@ -390,6 +425,7 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   }
   pos_ = rest_;
   for (auto* v : {&vel_, &force_, &external_}) v->assign(4 * n, 0.0f);
+  if (hasContact(model_)) giveContactMass();
   invMass_.resize(n);
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
   kernel_ = resolve(options_.kernel);
@@ -398,6 +434,7 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   chunk_ = built.chunk;
   buildSweep();
   computeStableStep();
+  if (hasContact(model_)) contact_.pass = std::make_unique<SpringContact>(model_);
 }
 
 void SpringSolver::buildSweep() {
@@ -445,18 +482,41 @@ Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolve
   return SpringSolver(std::move(model), options);
 }
 
-void SpringSolver::computeStableStep() {
-  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
+std::vector<double> SpringSolver::gershgorinRows(bool withContact) const {
+  // Per vertex, the Gershgorin bound of its row of K: 2 sum_j k_ij + k_r + k_n, and the
+  // contact's 2 kMaxWeight k_c (spring_contact.h).
   std::vector<double> ksum(model_.vertexCount(), 0.0);
   for (size_t s = 0; s < model_.springCount(); ++s) {
     ksum[model_.springA[s]] += model_.stiffness[s];
     ksum[model_.springB[s]] += model_.stiffness[s];
   }
+  const std::vector<uint8_t> contact = contactVertices(model_);
+  for (size_t i = 0; i < ksum.size(); ++i) {
+    ksum[i] = 2.0 * ksum[i] + options_.restStiffness + options_.restNormalStiffness;
+    if (withContact && contact[i])
+      ksum[i] += 2.0 * SpringContact::kMaxWeight * model_.contactStiffness;
+  }
+  return ksum;
+}
+
+void SpringSolver::giveContactMass() {
+  // The contact vertices get the mass that keeps their frequency, penalty included, under the
+  // stiffest node's without it: the stable step stays what the springs make it. Equilibria do
+  // not depend on the masses.
+  const std::vector<double> without = gershgorinRows(false), with = gershgorinRows(true);
   double lambda = 0.0;
-  for (size_t i = 0; i < ksum.size(); ++i)
-    lambda =
-        std::max(lambda, (2.0 * ksum[i] + options_.restStiffness + options_.restNormalStiffness) /
-                             model_.mass[i]);
+  for (size_t i = 0; i < without.size(); ++i)
+    lambda = std::max(lambda, without[i] / model_.mass[i]);
+  if (!(lambda > 0.0)) return;
+  for (size_t i = 0; i < with.size(); ++i)
+    model_.mass[i] = std::max(model_.mass[i], float(with[i] / lambda));
+}
+
+void SpringSolver::computeStableStep() {
+  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
+  const std::vector<double> rows = gershgorinRows(true);
+  double lambda = 0.0;
+  for (size_t i = 0; i < rows.size(); ++i) lambda = std::max(lambda, rows[i] / model_.mass[i]);
   stableDt_ = lambda > 0.0 ? float(options_.safety * 2.0 / std::sqrt(lambda)) : 1.0f;
 }
 
@@ -521,6 +581,15 @@ void SpringSolver::step(float dt, int count) {
   w.kr = options_.restStiffness;
   w.kn = options_.restNormalStiffness;
   w.dt = dt;
+  if (contact_.pass) {
+    // The contact forces change with every step's positions, so no two steps share a pass.
+    for (int t = 0; t < count; ++t) {
+      contact_.pass->beforeStep(pos_.data(), vel_.data(), external_.data(), dt);
+      steps_(w, 1);
+      contact_.pass->restore(external_.data());
+    }
+    return;
+  }
   if (options_.threads > 1 && count > 1) {
     if (!threads_.pool) threads_.pool.reset(new StepThreads(options_.threads));
     threads_.pool->run(chunk_, w, count);
@@ -640,8 +709,28 @@ double SpringSolver::springEnergy() const {
   return e;
 }
 
+double SpringSolver::contactEnergy() const {
+  return contact_.pass ? contact_.pass->energy(pos_.data()) : 0.0;
+}
+
+size_t SpringSolver::contactsPushing() const {
+  return contact_.pass ? contact_.pass->pushing() : 0;
+}
+
 void SpringSolver::StepThreadsDeleter::operator()(StepThreads* t) const {
   delete t;
+}
+
+SpringSolver::ContactHolder::ContactHolder() = default;
+SpringSolver::ContactHolder::~ContactHolder() = default;
+SpringSolver::ContactHolder::ContactHolder(ContactHolder&&) noexcept = default;
+SpringSolver::ContactHolder& SpringSolver::ContactHolder::operator=(ContactHolder&&) noexcept =
+    default;
+SpringSolver::ContactHolder::ContactHolder(const ContactHolder& other)
+    : pass(other.pass ? std::make_unique<SpringContact>(*other.pass) : nullptr) {}
+SpringSolver::ContactHolder& SpringSolver::ContactHolder::operator=(const ContactHolder& other) {
+  if (this != &other) pass = other.pass ? std::make_unique<SpringContact>(*other.pass) : nullptr;
+  return *this;
 }
 
 }  // namespace mimic

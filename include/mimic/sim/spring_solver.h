@@ -21,6 +21,7 @@
 // make the state explode or become NaN. With zero external force a mesh at rest stays exactly
 // at rest. Positions in and out are in the mesh's own vertex order.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -41,6 +42,14 @@ struct SpringModelOptions {
   // Give nodes with stiffer springs proportionally more mass (see buildSpringModel), so a
   // stiff nose does not shrink the whole face's time step. Statics are unchanged.
   bool scaleMassWithStiffness = true;
+  // Two surfaces of the mesh (triangles, mesh vertex indices; may be empty) that must not pass
+  // through each other, such as the two lips: a vertex of one closer than `contactThickness`
+  // to the other, or an edge of one closer to an edge of the other, is pushed away by a
+  // penalty k_c (thickness - distance). Their vertices get mass for the penalty's stiffness as
+  // for stiffer springs (see docs/muscles.md, "Contact between the lips").
+  std::vector<std::array<uint32_t, 3>> contactFirst, contactSecond;
+  float contactThickness = 0.5f;     // mm; below the surfaces' distance at rest
+  float contactStiffness = 2000.0f;  // k_c, g/s^2 per contact
   Status validate(size_t vertexCount) const;
 };
 
@@ -53,12 +62,16 @@ struct SpringModel {
   std::vector<float> restX, restY, restZ;  // P0, internal order
   std::vector<float> normal;               // rest normals, xyz interleaved, internal order
   std::vector<float> mass;
+  // The contact surfaces (internal vertex indices) and their penalty, as in SpringModelOptions.
+  std::vector<std::array<uint32_t, 3>> contactFirst, contactSecond;
+  float contactThickness = 0.0f, contactStiffness = 0.0f;
   size_t vertexCount() const { return mass.size(); }
   size_t springCount() const { return springA.size(); }
 };
 
 Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& options = {});
 
+class SpringContact;
 namespace sweep {
 struct Sweep;
 struct Cursor;
@@ -133,7 +146,9 @@ class SpringSolver {
   // `count` steps of dt: the same bits as calling step(dt) `count` times, but up to four steps
   // share one pass over memory (each follows the one before a few hundred springs behind, on
   // data still in cache), or with options.threads > 1 consecutive steps run on different
-  // threads, each following the one before the same way.
+  // threads, each following the one before the same way. With contact surfaces each step runs
+  // alone, its contact forces (spring_contact.h) added to the external ones from the positions
+  // at its start.
   void step(float dt, int count);
   // Advances one animation frame of `frameTime` seconds in stable substeps.
   StepSummary advance(float frameTime);
@@ -147,11 +162,17 @@ class SpringSolver {
   double kineticEnergy() const;
   double maxSpeed() const;  // mm/s, the fastest node
   double springEnergy() const;
+  // The contact penalty's energy at the current positions, and how many vertex-triangle and
+  // edge-edge contacts pushed in the last step (0 without contact surfaces).
+  double contactEnergy() const;
+  size_t contactsPushing() const;
   const SpringModel& model() const { return model_; }
   SimdKernel kernel() const { return kernel_; }  // the one that runs (never kAuto)
 
  private:
   void computeStableStep();
+  std::vector<double> gershgorinRows(bool withContact) const;
+  void giveContactMass();
   void buildSweep();
 
   SpringModel model_;
@@ -188,6 +209,17 @@ class SpringSolver {
     ThreadsHolder& operator=(ThreadsHolder&&) = default;
   };
   ThreadsHolder threads_;
+  // The contact pass (spring_contact.h), null without contact surfaces; copied with the solver.
+  struct ContactHolder {
+    std::unique_ptr<SpringContact> pass;
+    ContactHolder();
+    ~ContactHolder();
+    ContactHolder(const ContactHolder& other);
+    ContactHolder& operator=(const ContactHolder& other);
+    ContactHolder(ContactHolder&&) noexcept;
+    ContactHolder& operator=(ContactHolder&&) noexcept;
+  };
+  ContactHolder contact_;
 };
 
 }  // namespace mimic
