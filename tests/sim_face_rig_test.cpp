@@ -258,6 +258,35 @@ TEST(FaceRig, DampedEnergyDecreasesUnderConstantForces) {
   EXPECT_LT(previous, 0.0);  // it went down from 0 at rest
 }
 
+// The same with the lips pressed into each other (the pucker at 2, which carried one lip
+// through the other before their contact): the contact's penalty is an energy too, and its
+// impulses only take energy out.
+TEST(FaceRig, DampedEnergyDecreasesWithTheLipsPressed) {
+  FaceRig rig = *FaceRig::create(referenceMask(), coarse());
+  ASSERT_TRUE(rig.setAmplitude("orbicularis_oris_pucker", kMaxActionAmplitude).ok());
+  std::vector<glm::vec3> forces;
+  rig.muscles().forces(rig.amplitudes(), forces);
+  const std::vector<glm::vec3>& rest = rig.restMesh().mesh.positions;
+  const auto energy = [&] {
+    const std::vector<glm::vec3> p = rig.positions();
+    double work = 0.0;
+    for (size_t i = 0; i < p.size(); ++i)
+      work += glm::dot(glm::dvec3(forces[i]), glm::dvec3(p[i] - rest[i]));
+    return rig.solver().kineticEnergy() + rig.solver().springEnergy() +
+           rig.solver().contactEnergy() - work;
+  };
+  double previous = energy();
+  size_t pushed = 0;
+  for (int f = 0; f < 60; ++f) {
+    rig.advance(1.0f / 60.0f);
+    pushed += rig.solver().contactsPushing();
+    const double e = energy();
+    EXPECT_LE(e, previous + 1e-6 * std::abs(previous) + 1e-3) << "frame " << f;
+    previous = e;
+  }
+  EXPECT_GT(pushed, 0u);  // the lips met
+}
+
 TEST(FaceRig, StaysFiniteAndBoundedAtExtremes) {
   for (const float k : {1e-3f, 200.0f, 1e6f}) {
     FaceRigOptions o = coarse();

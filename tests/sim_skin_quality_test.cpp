@@ -218,5 +218,86 @@ TEST(SkinQuality, TheLipsPartWithTheJawAndNeutralStaysAtRest) {
   }
 }
 
+// --- The lips do not pass through each other ---
+
+// Whether segment pq crosses triangle abc (Moller-Trumbore on the segment, in double).
+bool segmentCrosses(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& a,
+                    const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 d = q - p, e1 = b - a, e2 = c - a, h = glm::cross(d, e2);
+  const double det = glm::dot(e1, h);
+  if (std::abs(det) < 1e-18) return false;
+  const glm::dvec3 s = p - a, k = glm::cross(s, e1);
+  const double u = glm::dot(s, h) / det, v = glm::dot(d, k) / det, t = glm::dot(e2, k) / det;
+  return u >= 0 && v >= 0 && u + v <= 1 && t >= 0 && t <= 1;
+}
+
+// Two triangles without a common vertex intersect where an edge of one crosses the other.
+bool trianglesIntersect(const std::vector<glm::vec3>& p, const std::array<uint32_t, 3>& x,
+                        const std::array<uint32_t, 3>& y) {
+  for (int k = 0; k < 3; ++k) {
+    if (segmentCrosses(p[x[k]], p[x[(k + 1) % 3]], p[y[0]], p[y[1]], p[y[2]])) return true;
+    if (segmentCrosses(p[y[k]], p[y[(k + 1) % 3]], p[x[0]], p[x[1]], p[x[2]])) return true;
+  }
+  return false;
+}
+
+// Pairs of intersecting triangles between the upper lip and the lower lip: the skin's
+// triangles within 8 grid rows above and below the slit, from 3 columns beyond each corner
+// (more than the rig's contact surfaces cover, so that a crossing beside them counts too).
+int lipCrossings(const MaskMesh& mm, const std::vector<glm::vec3>& p) {
+  const MouthSlit& s = *mm.mouth;
+  std::vector<int> side(mm.mesh.vertexCount(), 0);
+  for (int c = std::max(0, s.firstColumn - 3); c <= std::min(mm.columns - 1, s.lastColumn + 3); ++c)
+    for (int k = 0; k <= 8; ++k) {
+      if (s.row + k < mm.rows) side[mm.vertex(c, s.row + k)] = 1;
+      if (s.row - 1 - k >= 0) side[mm.vertex(c, s.row - 1 - k)] = 2;
+    }
+  std::vector<std::array<uint32_t, 3>> lip[2];
+  for (const auto& t : mm.mesh.triangles)
+    if (side[t[0]] != 0 && side[t[1]] == side[t[0]] && side[t[2]] == side[t[0]])
+      lip[side[t[0]] - 1].push_back(t);
+  int n = 0;
+  for (const auto& x : lip[0])
+    for (const auto& y : lip[1]) n += trianglesIntersect(p, x, y);
+  return n;
+}
+
+// The coarse tessellation (2 samples per patch, no refinement), `--density 2 --refinement 1`.
+FaceRig coarseRig(const WrinkleMask& mask) {
+  FaceRigOptions o;
+  o.tessellation.samplesPerPatch = 2;
+  o.tessellation.wrinkleRefinement = 1;
+  return *FaceRig::create(mask, o);
+}
+
+// `id` alone on `rig`, settled at `amplitude` as singleActionFolds: the lips' crossings.
+int lipCrossingsUnder(FaceRig& rig, const std::string& id, double amplitude) {
+  foldsOf(rig, id, amplitude);
+  return lipCrossings(rig.restMesh(), rig.positions());
+}
+
+// Before the lips' contact (docs/muscles.md, "Contact between the lips"), the pucker carried
+// one lip through the other behind their free edges: 5 and 9 intersecting triangle pairs at
+// 1.5 and 2 on the default and the transferred face, 7 and 10 at amplitude 1 on their coarse
+// tessellations; the tightener 4 at 2 on the coarse transferred face.
+TEST(SkinQuality, TheLipsDoNotPassThroughEachOther) {
+  for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
+    for (const double amplitude : {1.5, kMaxActionAmplitude})
+      EXPECT_EQ(lipCrossingsUnder(*rig, "orbicularis_oris_pucker", amplitude), 0) << amplitude;
+    rig->resetToRest();
+    ASSERT_TRUE(rig->setExpression("neutral").ok());
+    rig->settle();
+    EXPECT_EQ(rig->solver().contactsPushing(), 0u);  // the lips at rest do not touch
+    EXPECT_EQ(rig->solver().contactEnergy(), 0.0);
+  }
+  FaceRig coarseDefault = coarseRig(referenceMask());
+  FaceRig coarseTransferred = coarseRig(transferredRig().mask());
+  for (FaceRig* rig : {&coarseDefault, &coarseTransferred})
+    for (const double amplitude : {1.0, kMaxActionAmplitude})
+      EXPECT_EQ(lipCrossingsUnder(*rig, "orbicularis_oris_pucker", amplitude), 0) << amplitude;
+  EXPECT_EQ(lipCrossingsUnder(coarseTransferred, "orbicularis_oris_tighten", kMaxActionAmplitude),
+            0);
+}
+
 }  // namespace
 }  // namespace mimic

@@ -9,9 +9,38 @@ namespace mimic {
 Status FaceRigOptions::validate() const {
   if (Status st = tessellation.validate(); !st) return st;
   if (Status st = solver.validate(); !st) return st;
+  if (lipContactRows < 0 || lipContactRows > 64)
+    return Error{"lip contact rows must be in [0, 64]"};
   // The spring options' per-vertex scale is checked against the mesh in buildSpringModel.
   return springs.validate(springs.stiffnessScale.size());
 }
+
+namespace {
+
+// The lips' contact surfaces: the skin's triangles within `rows` grid rows above the slit (the
+// upper lip) and below it (the lower lip), from two columns beyond each corner, where the
+// closed skin begins, so that the corners' folds are covered too.
+void lipContactSurfaces(const MaskMesh& mm, int rows, SpringModelOptions& springs) {
+  springs.contactFirst.clear();
+  springs.contactSecond.clear();
+  if (!mm.mouth || rows == 0) return;
+  const MouthSlit& s = *mm.mouth;
+  const int c0 = std::max(0, s.firstColumn - 2), c1 = std::min(mm.columns - 1, s.lastColumn + 2);
+  // 1: upper lip, 2: lower lip, per vertex.
+  std::vector<uint8_t> side(mm.mesh.vertexCount(), 0);
+  for (int c = c0; c <= c1; ++c)
+    for (int k = 0; k <= rows; ++k) {
+      if (s.row + k < mm.rows) side[mm.vertex(c, s.row + k)] = 1;
+      if (s.row - 1 - k >= 0) side[mm.vertex(c, s.row - 1 - k)] = 2;
+    }
+  for (const auto& t : mm.mesh.triangles) {
+    const uint8_t a = side[t[0]];
+    if (a == 0 || side[t[1]] != a || side[t[2]] != a) continue;
+    (a == 1 ? springs.contactFirst : springs.contactSecond).push_back(t);
+  }
+}
+
+}  // namespace
 
 Status SettleOptions::validate() const {
   if (!(maxSeconds > 0.0 && maxSeconds <= 600.0)) return Error{"settle time must be in (0, 600] s"};
@@ -40,6 +69,7 @@ Expected<FaceRig> FaceRig::create(const WrinkleMask& mask, const FaceRigOptions&
   if (!muscles) return muscles.error();
   SpringModelOptions springs = options.springs;
   if (options.useSkinZones) springs.stiffnessScale = skinStiffnessScale(*rest, mask);
+  lipContactSurfaces(*rest, options.lipContactRows, springs);
   Expected<SpringModel> model = buildSpringModel(rest->mesh, springs);
   if (!model) return model.error();
   Expected<SpringSolver> solver = SpringSolver::create(std::move(*model), options.solver);

@@ -28,6 +28,9 @@ struct FaceRigOptions {
   SpringModelOptions springs;  // stiffnessScale is filled from the mask's skin zones
   SpringSolverOptions solver;
   bool useSkinZones = true;
+  // Rows of each lip, from the mouth's slit, that are kept from passing through the other lip
+  // (the spring model's contact surfaces; 0: no contact). See docs/muscles.md.
+  int lipContactRows = 6;
 
   Status validate() const;
 };
