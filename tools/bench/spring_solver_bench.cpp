@@ -217,20 +217,42 @@ void BM_BuildSpringModel(benchmark::State& state) {
 // One 30 fps animation frame of the default face as the viewer runs it: the muscles' forces for
 // the frame's amplitudes (an expression that changes every frame, so the sparse force sum is
 // paid each time), then every substep that stability needs.
-void BM_DefaultFaceFrame30fps(benchmark::State& state) {
-  FaceRig rig = *FaceRig::create(referenceMask());
-  const std::vector<double> target = *rig.muscles().expressionAmplitudes("happiness_2");
+// One 30 fps frame of the default face under `target` amplitudes ramped up and down, with the
+// lips' contact (arg 1) or without (0).
+void faceFrames(benchmark::State& state, const std::vector<double>& target, double low) {
+  FaceRigOptions o;
+  if (state.range(0) == 0) o.lipContactRows = 0;
+  FaceRig rig = *FaceRig::create(referenceMask(), o);
   std::vector<double> amps(target.size());
   int substeps = 0, frame = 0;
+  double pushing = 0.0;
   for (auto _ : state) {
-    const double ramp = 0.5 + 0.5 * std::sin(0.1 * frame++);
+    const double ramp = low + (1.0 - low) * (0.5 + 0.5 * std::sin(0.1 * frame++));
     for (size_t i = 0; i < amps.size(); ++i) amps[i] = ramp * target[i];
     (void)rig.setAmplitudes(amps);
     substeps = rig.advance(1.0f / 30.0f).substeps;
+    pushing += double(rig.solver().contactsPushing());
   }
   state.counters["substeps"] = substeps;
   state.counters["vertices"] = double(rig.restMesh().mesh.vertexCount());
   state.counters["springs"] = double(rig.solver().model().springCount());
+  state.counters["contact_triangles"] =
+      double(rig.solver().model().contactFirst.size() + rig.solver().model().contactSecond.size());
+  state.counters["pushing_per_frame"] = frame > 0 ? pushing / frame : 0.0;
+}
+
+void BM_DefaultFaceFrame30fps(benchmark::State& state) {
+  const FaceRig rig = *FaceRig::create(referenceMask());
+  faceFrames(state, *rig.muscles().expressionAmplitudes("happiness_2"), 0.0);
+}
+
+// The lips pressed into each other: the pucker between amplitude 1 and 2 (without contact they
+// pass through each other from 1.5 on).
+void BM_LipsPressedFrame30fps(benchmark::State& state) {
+  const FaceRig rig = *FaceRig::create(referenceMask());
+  std::vector<double> target(rig.muscles().actionCount(), 0.0);
+  target[*rig.muscles().find("orbicularis_oris_pucker")] = kMaxActionAmplitude;
+  faceFrames(state, target, 0.5);
 }
 
 // Args: vertices, shuffled, (solver only) bending springs on, steps per call (1: step(dt);
@@ -247,6 +269,7 @@ BENCHMARK(BM_SpringSolverThreads)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DefaultFaceFrame30fps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DefaultFaceFrame30fps)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LipsPressedFrame30fps)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
