@@ -508,8 +508,14 @@ void SpringSolver::giveContactMass() {
   for (size_t i = 0; i < without.size(); ++i)
     lambda = std::max(lambda, without[i] / model_.mass[i]);
   if (!(lambda > 0.0)) return;
-  for (size_t i = 0; i < with.size(); ++i)
-    model_.mass[i] = std::max(model_.mass[i], float(with[i] / lambda));
+  // The damping grows with the mass, so that a heavier lip's motion still decays at the skin's
+  // rate exp(-h dt / m) (lighter damping let the tightener's lip snap into a fold).
+  dampingScale_.assign(with.size(), 1.0f);
+  for (size_t i = 0; i < with.size(); ++i) {
+    const float m = std::max(model_.mass[i], float(with[i] / lambda));
+    dampingScale_[i] = m / model_.mass[i];
+    model_.mass[i] = m;
+  }
 }
 
 void SpringSolver::computeStableStep() {
@@ -557,7 +563,9 @@ void SpringSolver::step(float dt, int count) {
     decay_.resize(n);
     dtInvMass_.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      decay_[i] = std::exp(-options_.damping * dt * invMass_[i]);
+      const float h =
+          dampingScale_.empty() ? options_.damping : options_.damping * dampingScale_[i];
+      decay_[i] = std::exp(-h * dt * invMass_[i]);
       dtInvMass_[i] = dt * invMass_[i];
     }
     decayDt_ = dt;

@@ -183,6 +183,7 @@ class SpringSolver {
   std::vector<float> invMass_;
   std::vector<float> decay_, dtInvMass_;  // per vertex, for the substep decayDt_
   float decayDt_ = -1.0f;
+  std::vector<float> dampingScale_;  // per vertex, empty: 1 (see giveContactMass)
   float stableDt_ = 0.0f;
   // The springs in the step's order (by smaller end, which comes first), padded to whole
   // groups of the kernel with zero-stiffness, zero-length springs.
