@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "spring_contact.h"
+#include "spring_hinges.h"
 #include "spring_sweep.h"
 
 namespace mimic {
@@ -136,6 +137,41 @@ SimdKernel resolve(SimdKernel kernel) {
   return SimdKernel::kPortable;
 }
 
+// The hinges of options.hingeEdges, in the model's vertex order, with their rest angles.
+template <typename Scale>
+Status addHinges(const TriMesh& mesh, const SpringModelOptions& o, const Scale& scale,
+                 SpringModel& m) {
+  if (o.hingeEdges.empty()) return {};
+  Expected<std::vector<std::array<uint32_t, 4>>> wings = hinges::orientHinges(mesh, o.hingeEdges);
+  if (!wings) return wings.error();
+  const auto at = [&](uint32_t v) { return &mesh.positions[v].x; };
+  for (const std::array<uint32_t, 4>& h : *wings) {
+    const std::array<float, 2> areas = hinges::wingAreas2(at(h[0]), at(h[1]), at(h[2]), at(h[3]));
+    m.hinges.push_back({m.inverse[h[0]], m.inverse[h[1]], m.inverse[h[2]], m.inverse[h[3]]});
+    m.hingeStiffness.push_back(o.hingeStiffness * 0.5f * (scale(h[0]) + scale(h[1])));
+    m.hingeRestAngle.push_back(hinges::dihedralAngle(at(h[0]), at(h[1]), at(h[2]), at(h[3])));
+    m.hingeFloor.push_back(0.01f * areas[0]);
+    m.hingeFloor.push_back(0.01f * areas[1]);
+  }
+  return {};
+}
+
+// The hinges' part of each node's stiffness bound at rest (hinges::addRowSums), added to `out`.
+void hingeRowSums(const SpringModel& m, std::vector<double>& out) {
+  std::vector<float> x(4 * m.vertexCount(), 0.0f);
+  for (size_t i = 0; i < m.vertexCount(); ++i) {
+    x[4 * i] = m.restX[i];
+    x[4 * i + 1] = m.restY[i];
+    x[4 * i + 2] = m.restZ[i];
+  }
+  std::vector<uint32_t> ends;
+  for (const std::array<uint32_t, 4>& h : m.hinges)
+    for (uint32_t v : h) ends.push_back(4 * v);
+  const hinges::HingeView view{ends.data(), m.hingeStiffness.data(), m.hingeRestAngle.data(),
+                               m.hingeFloor.data(), m.hingeCount()};
+  hinges::addRowSums(view, x.data(), out);
+}
+
 }  // namespace
 
 // Steps spread over threads: thread k runs steps k, k + T, k + 2T, ... of a job, each step
@@ -210,9 +246,10 @@ class SpringSolver::StepThreads {
       const Slot& previous = slots_[size_t((t - 2 + T) % T)];
       while (!c.finished()) {
         if (t > 1) {
-          const uint32_t reach = w.reach[c.s / sweep::kChunk];
-          const uint64_t need =
-              uint64_t(t - 1) * stride + std::min<uint64_t>(reach + 1, w.vertices);
+          const size_t chunk = c.s / sweep::kChunk;
+          uint64_t vertices = std::min<uint64_t>(uint64_t(w.reach[chunk]) + 1, w.vertices);
+          if (w.pass && chunk == w.passChunk) vertices = std::max<uint64_t>(vertices, w.passNeeds);
+          const uint64_t need = uint64_t(t - 1) * stride + vertices;
           for (int spin = 0; previous.progress.load(std::memory_order_acquire) < need; ++spin)
             if (spin > 64) std::this_thread::yield();
         }
@@ -275,6 +312,8 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
     return Error{"contact thickness must be in (0, 1000] mm"};
   if (!std::isfinite(contactStiffness) || contactStiffness < 0 || contactStiffness > 1e9f)
     return Error{"contact stiffness must be in [0, 1e9]"};
+  if (!std::isfinite(hingeStiffness) || hingeStiffness < 0 || hingeStiffness > 1e9f)
+    return Error{"hinge stiffness must be in [0, 1e9]"};
   return {};
 }
 
@@ -353,6 +392,7 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
         add(edges.opp0[s], edges.opp1[s], o.bendStiffness);
     }
   }
+  if (Status st = addHinges(mesh, o, scale, m); !st) return st.error();
   // Mass scaling: a node whose springs are stiffer than the uniform skin's gets that much more
   // mass, so its natural frequency (and the global stable step, set by the stiffest node)
   // stays that of the uniform skin. Equilibria do not depend on the masses.
@@ -373,6 +413,21 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
     for (const auto& t : *from) to->push_back({m.inverse[t[0]], m.inverse[t[1]], m.inverse[t[2]]});
   m.contactThickness = o.contactThickness;
   m.contactStiffness = o.contactStiffness;
+  // Likewise the hinges' nodes: where the hinges would raise a node's bound above the stiffest
+  // node's, it gets the mass that keeps it there, so they do not shrink the global step.
+  if (o.scaleMassWithStiffness && !m.hinges.empty()) {
+    std::vector<double> bound(nv, 0.0), hinge(nv, 0.0);
+    for (const Raw& r : raw) {
+      bound[r.a] += 2.0 * r.k;
+      bound[r.b] += 2.0 * r.k;
+    }
+    double stiffest = 0.0;
+    for (size_t i = 0; i < nv; ++i) stiffest = std::max(stiffest, bound[i] / m.mass[i]);
+    hingeRowSums(m, hinge);
+    for (size_t i = 0; i < nv; ++i)
+      if (hinge[i] > 0.0 && stiffest > 0.0)
+        m.mass[i] = std::max(m.mass[i], float((bound[i] + hinge[i]) / stiffest));
+  }
   // Counting sort by the first endpoint so the spring loop walks memory forward.
   std::vector<uint32_t> count(nv + 1, 0);
   for (const Raw& r : raw) ++count[r.a + 1];
@@ -472,6 +527,24 @@ void SpringSolver::buildSweep() {
   // The kernels take the ends as float offsets (see sweep::Sweep::a).
   for (auto* ends : {&sweepA_, &sweepB_})
     for (uint32_t& e : *ends) e *= 4;
+  // The hinges' pass runs before the first chunk that reaches one of their vertices, once the
+  // step before has integrated all of them (see sweep::Sweep::pass).
+  hingeEnds_.clear();
+  uint32_t lowest = ~0u, highest = 0;
+  for (const std::array<uint32_t, 4>& h : model_.hinges)
+    for (uint32_t v : h) {
+      hingeEnds_.push_back(4 * v);
+      lowest = std::min(lowest, v);
+      highest = std::max(highest, v);
+    }
+  hingeChunk_ = 0;
+  while (hingeChunk_ + 1 < chunks && sweepReach_[hingeChunk_] < lowest) ++hingeChunk_;
+  hingeNeeds_ = model_.hinges.empty() ? 0 : size_t(highest) + 1;
+}
+
+hinges::HingeView SpringSolver::hingeView() const {
+  return {hingeEnds_.data(), model_.hingeStiffness.data(), model_.hingeRestAngle.data(),
+          model_.hingeFloor.data(), model_.hingeCount()};
 }
 
 Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolverOptions& options) {
@@ -483,16 +556,18 @@ Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolve
 }
 
 std::vector<double> SpringSolver::gershgorinRows(bool withContact) const {
-  // Per vertex, the Gershgorin bound of its row of K: 2 sum_j k_ij + k_r + k_n, and the
-  // contact's 2 kMaxWeight k_c (spring_contact.h).
-  std::vector<double> ksum(model_.vertexCount(), 0.0);
+  // Per vertex, the Gershgorin bound of its row of K: 2 sum_j k_ij + k_r + k_n, the hinges' row
+  // sums at rest (their second-derivative term, k (theta - theta0) d2theta/dx2, is zero there)
+  // and the contact's 2 kMaxWeight k_c (spring_contact.h).
+  std::vector<double> ksum(model_.vertexCount(), 0.0), hinge(model_.vertexCount(), 0.0);
   for (size_t s = 0; s < model_.springCount(); ++s) {
     ksum[model_.springA[s]] += model_.stiffness[s];
     ksum[model_.springB[s]] += model_.stiffness[s];
   }
+  hingeRowSums(model_, hinge);
   const std::vector<uint8_t> contact = contactVertices(model_);
   for (size_t i = 0; i < ksum.size(); ++i) {
-    ksum[i] = 2.0 * ksum[i] + options_.restStiffness + options_.restNormalStiffness;
+    ksum[i] = 2.0 * ksum[i] + hinge[i] + options_.restStiffness + options_.restNormalStiffness;
     if (withContact && contact[i])
       ksum[i] += 2.0 * SpringContact::kMaxWeight * model_.contactStiffness;
   }
@@ -501,8 +576,9 @@ std::vector<double> SpringSolver::gershgorinRows(bool withContact) const {
 
 void SpringSolver::giveContactMass() {
   // The contact vertices get the mass that keeps their frequency, penalty included, under the
-  // stiffest node's without it: the stable step stays what the springs make it. Equilibria do
-  // not depend on the masses.
+  // stiffest node's without it (springs and hinges, whose nodes buildSpringModel already gave
+  // their mass): the stable step stays what it is without contact. Equilibria do not depend on
+  // the masses.
   const std::vector<double> without = gershgorinRows(false), with = gershgorinRows(true);
   double lambda = 0.0;
   for (size_t i = 0; i < without.size(); ++i)
@@ -519,7 +595,7 @@ void SpringSolver::giveContactMass() {
 }
 
 void SpringSolver::computeStableStep() {
-  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
+  // Gershgorin: every eigenvalue of M^-1 K is at most max_i of the row bound over m_i.
   const std::vector<double> rows = gershgorinRows(true);
   double lambda = 0.0;
   for (size_t i = 0; i < rows.size(); ++i) lambda = std::max(lambda, rows[i] / model_.mass[i]);
@@ -589,8 +665,16 @@ void SpringSolver::step(float dt, int count) {
   w.kr = options_.restStiffness;
   w.kn = options_.restNormalStiffness;
   w.dt = dt;
+  const hinges::HingeView hingeView = this->hingeView();
+  if (hingeView.count > 0) {
+    w.pass = hinges::sweepPass;
+    w.passData = &hingeView;
+    w.passChunk = hingeChunk_;
+    w.passNeeds = hingeNeeds_;
+  }
   if (contact_.pass) {
-    // The contact forces change with every step's positions, so no two steps share a pass.
+    // The contact forces change with every step's positions, so no two steps share a pass; the
+    // hinges' pass still runs inside each step.
     for (int t = 0; t < count; ++t) {
       contact_.pass->beforeStep(pos_.data(), vel_.data(), external_.data(), dt);
       steps_(w, 1);
@@ -714,7 +798,7 @@ double SpringSolver::springEnergy() const {
     }
     e += 0.5 * options_.restNormalStiffness * along * along;
   }
-  return e;
+  return e + hinges::energy(hingeView(), pos_.data());
 }
 
 double SpringSolver::contactEnergy() const {

@@ -216,12 +216,13 @@ void BM_BuildSpringModel(benchmark::State& state) {
 
 // One 30 fps animation frame of the default face as the viewer runs it: the muscles' forces for
 // the frame's amplitudes (an expression that changes every frame, so the sparse force sum is
-// paid each time), then every substep that stability needs.
-// One 30 fps frame of the default face under `target` amplitudes ramped up and down, with the
-// lips' contact (arg 1) or without (0).
+// paid each time), then every substep that stability needs, under `target` amplitudes ramped
+// between `low` and 1. Args: the lips' contact (1, the default) or none (0), and the lip
+// hinges' rings (FaceRigOptions::lipHingeRings; 1 is the default, 0 the skin without hinges).
 void faceFrames(benchmark::State& state, const std::vector<double>& target, double low) {
   FaceRigOptions o;
   if (state.range(0) == 0) o.lipContactRows = 0;
+  o.lipHingeRings = int(state.range(1));
   FaceRig rig = *FaceRig::create(referenceMask(), o);
   std::vector<double> amps(target.size());
   int substeps = 0, frame = 0;
@@ -239,6 +240,7 @@ void faceFrames(benchmark::State& state, const std::vector<double>& target, doub
   state.counters["contact_triangles"] =
       double(rig.solver().model().contactFirst.size() + rig.solver().model().contactSecond.size());
   state.counters["pushing_per_frame"] = frame > 0 ? pushing / frame : 0.0;
+  state.counters["hinges"] = double(rig.solver().model().hingeCount());
 }
 
 void BM_DefaultFaceFrame30fps(benchmark::State& state) {
@@ -269,7 +271,13 @@ BENCHMARK(BM_SpringSolverThreads)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DefaultFaceFrame30fps)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LipsPressedFrame30fps)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DefaultFaceFrame30fps)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LipsPressedFrame30fps)->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace
