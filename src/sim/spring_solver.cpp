@@ -584,12 +584,15 @@ void SpringSolver::giveContactMass() {
   for (size_t i = 0; i < without.size(); ++i)
     lambda = std::max(lambda, without[i] / model_.mass[i]);
   if (!(lambda > 0.0)) return;
-  // The damping grows with the mass, so that a heavier lip's motion still decays at the skin's
-  // rate exp(-h dt / m) (lighter damping let the tightener's lip snap into a fold).
+  // The damping grows with the square root of the mass, which keeps a node's damping ratio
+  // h / (2 sqrt(k m)) the skin's. Unscaled, the heavier lips ring (the tightener's lip snapped
+  // into a fold); scaled with the mass, they are overdamped and creep back m times slower
+  // (0.079 mm off rest where the quick settle stops after happiness_2, against 0.013 without
+  // contact; 0.0065 with the square root).
   dampingScale_.assign(with.size(), 1.0f);
   for (size_t i = 0; i < with.size(); ++i) {
     const float m = std::max(model_.mass[i], float(with[i] / lambda));
-    dampingScale_[i] = m / model_.mass[i];
+    dampingScale_[i] = std::sqrt(m / model_.mass[i]);
     model_.mass[i] = m;
   }
 }
