@@ -267,11 +267,12 @@ TEST(MouthCavity, StaysBehindTheSkinUnderEveryPresetAndTheStrongestMouthActions)
   for (const Expression& e : rig.mask().expressions) poses.push_back({e.id, -1.0});
   for (const char* action : {"orbicularis_oris_tighten", "mentalis", "jaw_open", "jaw_clench"})
     poses.push_back({action, 2.0});
-  // The pucker only up to 1: past it the lips, which have no contact, cross at the middle (the
-  // lower lip's edge row passes through the upper lip's second row) and carry the pouch's rim
-  // through the skin with them (docs/muscles.md, known limits).
-  poses.push_back({"orbicularis_oris_pucker", 1.0});
-  ASSERT_EQ(poses.size(), rig.mask().expressions.size() + 5);
+  // The pucker up to 2: without the lips' contact, past 1 the lower lip's edge row passed
+  // through the upper lip's second row and carried the pouch's rim through the skin with it
+  // (docs/muscles.md, "Contact between the lips").
+  for (const double amplitude : {1.0, 1.5, 2.0})
+    poses.push_back({"orbicularis_oris_pucker", amplitude});
+  ASSERT_EQ(poses.size(), rig.mask().expressions.size() + 7);
   for (const auto& [name, amplitude] : poses) {
     rig.resetToRest();
     if (amplitude < 0.0)
