@@ -509,7 +509,9 @@ TEST(SpringSolver, ContactKeepsPressedSheetsApart) {
     ASSERT_TRUE(solver.setExternalForces(pressing(t, 400.0f)).ok());
     for (int f = 0; f < 90; ++f) {
       solver.advance(1.0f / 30.0f);
-      if (contact && f % 10 == 0) EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;
+      if (contact && f % 10 == 0) {
+        EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;
+      }
     }
     const std::vector<glm::vec3> p = solver.positions();
     // The middle vertex of the first sheet and the second's vertex beside it.
