@@ -286,11 +286,12 @@ int lipCrossingsUnder(FaceRig& rig, const std::string& id, double amplitude) {
   return lipCrossings(rig.restMesh(), rig.positions());
 }
 
-// Before the lips' contact (docs/muscles.md, "Contact between the lips"), the pucker carried
-// one lip through the other behind their free edges: 5 and 9 intersecting triangle pairs at
-// 1.5 and 2 on the default and the transferred face, 7 and 10 at amplitude 1 on their coarse
-// tessellations (at 2 the coarse faces still cross: a known limit). The tightener at 2 on the
-// coarse transferred face (4 crossings before folds' ring) stays at 0.
+// Without the lips' contact (docs/muscles.md, "Contact between the lips"; main, with the lips'
+// hinges), the pucker carries one lip through the other behind their free edges: 7 and 13
+// intersecting triangle pairs at 1.5 and 2 on the default face, 6 and 14 on the transferred
+// one, 7 and 10 at amplitude 1 on their coarse tessellations (at 2 the coarse faces still
+// cross: a known limit). The tightener at 2 on the coarse transferred face (4 crossings before
+// folds' ring) stays at 0.
 TEST(SkinQuality, TheLipsDoNotPassThroughEachOther) {
   for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
     for (const double amplitude : {1.5, kMaxActionAmplitude})
