@@ -289,9 +289,9 @@ int lipCrossingsUnder(FaceRig& rig, const std::string& id, double amplitude) {
 // Without the lips' contact (docs/muscles.md, "Contact between the lips"; main, with the lips'
 // hinges), the pucker carries one lip through the other behind their free edges: 7 and 13
 // intersecting triangle pairs at 1.5 and 2 on the default face, 6 and 14 on the transferred
-// one, 7 and 10 at amplitude 1 on their coarse tessellations (at 2 the coarse faces still
-// cross: a known limit). The tightener at 2 on the coarse transferred face (4 crossings before
-// folds' ring) stays at 0.
+// one, 7 / 23 and 10 / 17 at 1 / 2 on their coarse tessellations (at 2 still 7 and 8 with the
+// contact before its velocity filter counted the external forces' push). The tightener at 2
+// on the coarse transferred face (4 crossings before folds' ring) stays at 0.
 TEST(SkinQuality, TheLipsDoNotPassThroughEachOther) {
   for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
     for (const double amplitude : {1.5, kMaxActionAmplitude})
@@ -305,7 +305,8 @@ TEST(SkinQuality, TheLipsDoNotPassThroughEachOther) {
   FaceRig coarseDefault = coarseRig(referenceMask());
   FaceRig coarseTransferred = coarseRig(transferredRig().mask());
   for (FaceRig* rig : {&coarseDefault, &coarseTransferred})
-    EXPECT_EQ(lipCrossingsUnder(*rig, "orbicularis_oris_pucker", 1.0), 0);
+    for (const double amplitude : {1.0, kMaxActionAmplitude})
+      EXPECT_EQ(lipCrossingsUnder(*rig, "orbicularis_oris_pucker", amplitude), 0) << amplitude;
   EXPECT_EQ(lipCrossingsUnder(coarseTransferred, "orbicularis_oris_tighten", kMaxActionAmplitude),
             0);
 }

@@ -333,21 +333,26 @@ void SpringContact::contacts(const std::vector<double>& p, double limit,
   }
 }
 
-void SpringContact::filterVelocities(float* v, double dt) {
+void SpringContact::filterVelocities(float* v, const float* external, double dt) {
+  gather(external, pushed_);
   bool changed = false;
   for (const Contact& c : contacts_) {
-    double vn = 0.0, s = 0.0;
+    double vn = 0.0, an = 0.0, s = 0.0;
     for (int i = 0; i < 4; ++i) {
       const uint32_t l = c.v[size_t(i)];
-      vn += c.w[size_t(i)] *
-            (vel_[3 * l] * c.n[0] + vel_[3 * l + 1] * c.n[1] + vel_[3 * l + 2] * c.n[2]);
-      s += c.w[size_t(i)] * c.w[size_t(i)] * invMass_[l];
+      const double w = c.w[size_t(i)];
+      vn += w * (vel_[3 * l] * c.n[0] + vel_[3 * l + 1] * c.n[1] + vel_[3 * l + 2] * c.n[2]);
+      an += w * invMass_[l] *
+            (pushed_[3 * l] * c.n[0] + pushed_[3 * l + 1] * c.n[1] + pushed_[3 * l + 2] * c.n[2]);
+      s += w * w * invMass_[l];
     }
     // At most half the gap closes in one step: a pair meeting fast would otherwise cross
-    // within the step, before the penalty could slow it.
-    const double target = -0.5 * c.distance / dt;
-    if (!(vn < target) || !(s > 0)) continue;
-    const double impulse = c.share * (target - vn) / s;
+    // within the step, before the penalty could slow it. The step's push (the external forces,
+    // which throw the lips at each other when a muscle switches on) counts in the closing
+    // speed, but an impulse at most stops the approach, so that it never pushes the pair apart.
+    const double target = -0.5 * c.distance / dt, closing = vn + dt * an;
+    if (!(vn < 0.0) || !(closing < target) || !(s > 0)) continue;
+    const double impulse = c.share * std::min(target - closing, -vn) / s;
     for (int i = 0; i < 4; ++i) {
       const uint32_t l = c.v[size_t(i)];
       const double dv = c.w[size_t(i)] * impulse * invMass_[l];
@@ -376,7 +381,7 @@ void SpringContact::beforeStep(const float* x, float* v, float* external, float 
   saved_.clear();
   pushing_ = 0;
   if (contacts_.empty()) return;
-  filterVelocities(v, dt);
+  filterVelocities(v, external, dt);
   // The penalty, on the contacts within the thickness.
   contacts_.erase(std::remove_if(contacts_.begin(), contacts_.end(),
                                  [&](const Contact& c) { return !(c.distance < h_); }),

@@ -17,10 +17,11 @@
 // 2 kMaxWeight k to the vertex's Gershgorin row; the solver gives the contact vertices the mass
 // for it, and its stable step counts it.
 //
-// Velocity filter: a pair whose normal speed w.v would close more than half its distance in
-// the step gets an inelastic impulse along n that slows it to that (Bridson et al. 2002's
-// repulsion, without the push): a lip thrown at the other faster than the penalty can stop it
-// in one step would cross within the step. An inelastic impulse only takes kinetic energy out.
+// Velocity filter: a pair whose normal speed w.v, plus what the external forces add to it in
+// the step, would close more than half its distance in the step gets an inelastic impulse
+// along n that slows it to that, at most to a standstill (Bridson et al. 2002's repulsion,
+// without the push): a lip thrown at the other faster than the penalty can stop it in one step
+// would cross within the step. An inelastic impulse only takes kinetic energy out.
 //
 // Broad phase: a Verlet list. Candidate pairs within h + margin are gathered on a uniform grid
 // and kept while the largest move of a contact vertex since then, twice over, plus the step's
@@ -72,7 +73,7 @@ class SpringContact {
   void rebuild();
   // The contacts closer than `limit` at positions p.
   void contacts(const std::vector<double>& p, double limit, std::vector<Contact>& out) const;
-  void filterVelocities(float* v, double dt);
+  void filterVelocities(float* v, const float* external, double dt);
 
   // Local vertices 0..L-1: global_[l] the solver's vertex; triangles and edges in local indices,
   // the first surface's, then the second's.
@@ -84,6 +85,7 @@ class SpringContact {
 
   std::vector<double> pos_, built_;  // current and at the last rebuild, 3 per local vertex
   std::vector<double> vel_, invMass_;
+  std::vector<double> pushed_;  // the external forces at the step's start, 3 per local vertex
   bool valid_ = false;
   // Candidates from the last rebuild: per vertex of side s, triangles of the other side
   // (CSR over verts_[s]); edge pairs (first, second).
