@@ -499,7 +499,7 @@ int sheetCrossings(const TwoSheets& t, const std::vector<glm::vec3>& p) {
 
 TEST(SpringSolver, ContactKeepsPressedSheetsApart) {
   // Pressed with 400 each, the rest feedback alone (k_r + k_n = 420) would carry each sheet
-  // 0.95 mm: through the other, 1.2 mm away. (Pressed far harder, from 600 on, they are
+  // 0.95 mm: through the other, 1.2 mm away. (Pressed far harder, at 700, they are
   // pushed through: docs/muscles.md, "Contact between the lips".)
   const TwoSheets t = twoSheets(12, 1.2f);
   for (const bool contact : {false, true}) {
