@@ -261,8 +261,8 @@ TEST(FaceRig, DampedEnergyDecreasesUnderConstantForces) {
 }
 
 // The same with the lips pressed into each other (the pucker at 2, which carried one lip
-// through the other before their contact): the contact's penalty is an energy too, and its
-// impulses only take energy out.
+// through the other before their contact): the contact's inelastic impulses only take energy
+// out (its push apart inside the thickness could add some: it does not show).
 TEST(FaceRig, DampedEnergyDecreasesWithTheLipsPressed) {
   FaceRig rig = *FaceRig::create(referenceMask(), coarse());
   ASSERT_TRUE(rig.setAmplitude("orbicularis_oris_pucker", kMaxActionAmplitude).ok());
@@ -274,8 +274,7 @@ TEST(FaceRig, DampedEnergyDecreasesWithTheLipsPressed) {
     double work = 0.0;
     for (size_t i = 0; i < p.size(); ++i)
       work += glm::dot(glm::dvec3(forces[i]), glm::dvec3(p[i] - rest[i]));
-    return rig.solver().kineticEnergy() + rig.solver().springEnergy() +
-           rig.solver().contactEnergy() - work;
+    return rig.solver().kineticEnergy() + rig.solver().springEnergy() - work;
   };
   double previous = energy();
   size_t pushed = 0;
@@ -287,6 +286,40 @@ TEST(FaceRig, DampedEnergyDecreasesWithTheLipsPressed) {
     previous = e;
   }
   EXPECT_GT(pushed, 0u);  // the lips met
+}
+
+// The lips' contact is a filter on the steps in which the lips come within its thickness, no
+// force and no change of mass or step: where they never do, the face moves exactly as without
+// it, bit for bit (a pose set and released again). The pucker at 2, which presses them
+// together, is where it acts (the check can fail).
+TEST(FaceRig, LipContactThatNeverActsChangesNothing) {
+  FaceRigOptions without = coarse();
+  without.lipContactRows = 0;
+  for (const char* pose : {"surprise", "happiness_2", "scepticism"}) {
+    FaceRig rig = *FaceRig::create(referenceMask(), coarse());
+    FaceRig plain = *FaceRig::create(referenceMask(), without);
+    for (FaceRig* r : {&rig, &plain}) ASSERT_TRUE(r->setExpression(pose).ok());
+    for (int f = 0; f < 40; ++f) {
+      if (f == 20)
+        for (FaceRig* r : {&rig, &plain}) ASSERT_TRUE(r->setExpression("neutral").ok());
+      rig.advance(1.0f / 30.0f);
+      plain.advance(1.0f / 30.0f);
+      ASSERT_EQ(rig.solver().contactsPushing(), 0u) << pose << " frame " << f;
+      ASSERT_EQ(rig.positions(), plain.positions()) << pose << " frame " << f;
+    }
+  }
+  FaceRig rig = *FaceRig::create(referenceMask(), coarse());
+  FaceRig plain = *FaceRig::create(referenceMask(), without);
+  size_t pushed = 0;
+  for (FaceRig* r : {&rig, &plain})
+    ASSERT_TRUE(r->setAmplitude("orbicularis_oris_pucker", kMaxActionAmplitude).ok());
+  for (int f = 0; f < 20; ++f) {
+    rig.advance(1.0f / 30.0f);
+    plain.advance(1.0f / 30.0f);
+    pushed += rig.solver().contactsPushing();
+  }
+  EXPECT_GT(pushed, 0u);
+  EXPECT_NE(rig.positions(), plain.positions());
 }
 
 TEST(FaceRig, StaysFiniteAndBoundedAtExtremes) {

@@ -286,26 +286,25 @@ int lipCrossingsUnder(FaceRig& rig, const std::string& id, double amplitude) {
   return lipCrossings(rig.restMesh(), rig.positions());
 }
 
-// Without the lips' contact (docs/muscles.md, "Contact between the lips"; main, with the lips'
-// hinges), the pucker carries one lip through the other behind their free edges: 7 and 13
-// intersecting triangle pairs at 1.5 and 2 on the default face, 6 and 14 on the transferred
-// one, 7 / 23 and 10 / 17 at 1 / 2 on their coarse tessellations (at 2 still 7 and 8 with the
-// contact before its velocity filter counted the external forces' push). The tightener at 2
-// on the coarse transferred face (4 crossings before folds' ring) stays at 0.
+// Without the lips' contact (docs/muscles.md, "Contact between the lips"; `lipContactRows = 0`),
+// the pucker carries one lip through the other behind their free edges: intersecting triangle
+// pairs at 1 / 1.5 / 2, 0 / 7 / 13 on the default face, 0 / 6 / 14 on the transferred one,
+// 7 / 13 / 23 and 10 / 17 / 17 on their coarse tessellations. With it, none, and every case
+// comes to rest (foldsOf checks it). The tightener at 2 on the coarse transferred face (4
+// crossings before folds' ring) stays at 0.
 TEST(SkinQuality, TheLipsDoNotPassThroughEachOther) {
   for (FaceRig* rig : {&defaultRig(), &transferredRig()}) {
-    for (const double amplitude : {1.5, kMaxActionAmplitude})
+    for (const double amplitude : {1.0, 1.5, kMaxActionAmplitude})
       EXPECT_EQ(lipCrossingsUnder(*rig, "orbicularis_oris_pucker", amplitude), 0) << amplitude;
     rig->resetToRest();
     ASSERT_TRUE(rig->setExpression("neutral").ok());
     rig->settle();
     EXPECT_EQ(rig->solver().contactsPushing(), 0u);  // the lips at rest do not touch
-    EXPECT_EQ(rig->solver().contactEnergy(), 0.0);
   }
   FaceRig coarseDefault = coarseRig(referenceMask());
   FaceRig coarseTransferred = coarseRig(transferredRig().mask());
   for (FaceRig* rig : {&coarseDefault, &coarseTransferred})
-    for (const double amplitude : {1.0, kMaxActionAmplitude})
+    for (const double amplitude : {1.0, 1.5, kMaxActionAmplitude})
       EXPECT_EQ(lipCrossingsUnder(*rig, "orbicularis_oris_pucker", amplitude), 0) << amplitude;
   EXPECT_EQ(lipCrossingsUnder(coarseTransferred, "orbicularis_oris_tighten", kMaxActionAmplitude),
             0);

@@ -499,8 +499,7 @@ int sheetCrossings(const TwoSheets& t, const std::vector<glm::vec3>& p) {
 
 TEST(SpringSolver, ContactKeepsPressedSheetsApart) {
   // Pressed with 400 each, the rest feedback alone (k_r + k_n = 420) would carry each sheet
-  // 0.95 mm: through the other, 1.2 mm away. (Pressed far harder, at 700, they are
-  // pushed through: docs/muscles.md, "Contact between the lips".)
+  // 0.95 mm: through the other, 1.2 mm away. With contact they stop the thickness apart.
   const TwoSheets t = twoSheets(12, 1.2f);
   for (const bool contact : {false, true}) {
     SpringModelOptions mo = t.options;
@@ -519,16 +518,17 @@ TEST(SpringSolver, ContactKeepsPressedSheetsApart) {
     const float through = p[middle].z - p[t.half + middle].z;
     if (contact) {
       EXPECT_EQ(sheetCrossings(t, p), 0);
-      EXPECT_LT(through, -0.2f);
+      // The vertices are offset along the sheets, which bend a little: about the thickness.
+      EXPECT_LT(through, -0.98f * t.options.contactThickness);
+      EXPECT_GT(through, -1.2f * t.options.contactThickness);
       EXPECT_GT(solver.contactsPushing(), 0u);
-      EXPECT_GT(solver.contactEnergy(), 0.0);
     } else {
       EXPECT_GT(through, 0.6f);  // 0.95 + 0.95 - 1.2 = 0.7 mm through
     }
   }
 }
 
-TEST(SpringSolver, ContactForcesNeverActAtRest) {
+TEST(SpringSolver, ContactNeverActsAtRest) {
   // 1.2 mm apart, thickness 0.5: exactly at rest, bit for bit. With a thickness above the gap
   // the same sheets are pushed apart (the check can fail).
   const TwoSheets t = twoSheets(10, 1.2f);
@@ -544,7 +544,6 @@ TEST(SpringSolver, ContactForcesNeverActAtRest) {
       EXPECT_EQ(moved, 0u);
       EXPECT_EQ(solver.kineticEnergy(), 0.0);
       EXPECT_EQ(solver.contactsPushing(), 0u);
-      EXPECT_EQ(solver.contactEnergy(), 0.0);
     } else {
       EXPECT_EQ(moved, p.size());
     }
@@ -552,9 +551,9 @@ TEST(SpringSolver, ContactForcesNeverActAtRest) {
 }
 
 TEST(SpringSolver, ContactAddsNoEnergy) {
-  // Undamped sheets thrown at each other at 60 mm/s each: the energy (kinetic, springs, rest
-  // feedback and the contact's penalty) never rises above what they started with, and they
-  // do not pass through each other.
+  // Undamped sheets thrown at each other at 60 mm/s each: the energy (kinetic, springs and
+  // rest feedback) never rises above what they started with, and they do not pass through each
+  // other.
   const TwoSheets t = twoSheets(10, 1.2f);
   SpringSolverOptions so;
   so.damping = 0.0f;
@@ -563,9 +562,7 @@ TEST(SpringSolver, ContactAddsNoEnergy) {
   for (size_t i = 0; i < solver.model().vertexCount(); ++i)
     s.velocity[3 * i + 2] = solver.model().order[i] < t.half ? 60.0f : -60.0f;
   ASSERT_TRUE(solver.setState(s).ok());
-  const auto energy = [&] {
-    return solver.kineticEnergy() + solver.springEnergy() + solver.contactEnergy();
-  };
+  const auto energy = [&] { return solver.kineticEnergy() + solver.springEnergy(); };
   const double initial = energy();
   size_t pushed = 0;
   for (int f = 0; f < 60; ++f) {
@@ -587,17 +584,15 @@ TEST(SpringSolver, ContactSurfacesAreValidated) {
     o.contactThickness = h;
     EXPECT_FALSE(buildSpringModel(t.mesh, o).ok()) << h;
   }
-  o = t.options;
-  o.contactStiffness = -1.0f;
-  EXPECT_FALSE(buildSpringModel(t.mesh, o).ok());
 }
 
-TEST(SpringSolver, ContactKeepsTheStableStepAndCopiesWithTheSolver) {
-  // The contact vertices get the mass for the penalty: the stable step is the springs' own.
+TEST(SpringSolver, ContactKeepsTheMassesAndTheStableStepAndCopiesWithTheSolver) {
+  // The contact is a velocity filter, not a force: the masses and the step are the springs'.
   const TwoSheets t = twoSheets(8, 1.2f);
   SpringModelOptions without = t.options;
   without.contactFirst.clear();
   SpringSolver plain = makeSolver(t.mesh, without), solver = makeSolver(t.mesh, t.options);
+  EXPECT_EQ(solver.model().mass, plain.model().mass);
   EXPECT_EQ(solver.stableTimeStep(), plain.stableTimeStep());
   ASSERT_TRUE(solver.setExternalForces(pressing(t, 400.0f)).ok());
   for (int f = 0; f < 5; ++f) solver.advance(1.0f / 30.0f);
@@ -608,6 +603,143 @@ TEST(SpringSolver, ContactKeepsTheStableStepAndCopiesWithTheSolver) {
   }
   EXPECT_GT(solver.contactsPushing(), 0u);
   EXPECT_EQ(copy.state(), solver.state());
+}
+
+// A triangle of the first contact surface over a larger one of the second, `gap` mm above
+// it: top (0, 1, 2) around (0, 0, gap), tilted by `tilt` mm along y; bottom (3, 4, 5) in z = 0.
+TwoSheets twoTriangles(float gap, float tilt) {
+  TwoSheets t;
+  t.mesh.positions = {{-1.0f, -1.0f, gap},  {1.0f, -1.0f, gap},  {0.0f, 1.0f, gap + tilt},
+                      {-8.0f, -6.0f, 0.0f}, {8.0f, -6.0f, 0.0f}, {0.0f, 8.0f, 0.0f}};
+  t.options.contactFirst = {{0, 1, 2}};
+  t.options.contactSecond = {{3, 4, 5}};
+  t.mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
+  t.half = 3;
+  return t;
+}
+
+// No rest feedback, no damping: the contact and the triangles' own springs are all there is.
+SpringSolverOptions freeFall() {
+  SpringSolverOptions so;
+  so.damping = 0.0f;
+  so.restStiffness = 0.0f;
+  so.restNormalStiffness = 0.0f;
+  return so;
+}
+
+SpringSolver solverWithMasses(const TwoSheets& t, const std::vector<float>& mass,
+                              const SpringSolverOptions& so, bool contact = true) {
+  SpringModelOptions mo = t.options;
+  if (!contact) mo.contactFirst.clear();
+  SpringModel model = *buildSpringModel(t.mesh, mo);
+  for (size_t i = 0; i < model.vertexCount(); ++i) model.mass[i] = mass[model.order[i]];
+  return SpringSolver(std::move(model), so);
+}
+
+TEST(SpringSolver, ContactStopsAFallingTriangleAtTheThickness) {
+  // A tilted triangle pulled down (1000 mm/s^2) onto one 10^9 times heavier, which does not
+  // move: the lowest vertex lands first and the others follow, each stopping at the thickness
+  // above the plane z = 0 and never below it.
+  const TwoSheets t = twoTriangles(3.0f, 1.0f);
+  SpringSolverOptions so = freeFall();
+  so.damping = 0.5f;  // the fall's swing about the first landed vertex dies out
+  SpringSolver solver = solverWithMasses(t, {0.05f, 0.05f, 0.05f, 5e7f, 5e7f, 5e7f}, so);
+  std::vector<glm::vec3> pull(6, glm::vec3(0.0f));
+  for (int i = 0; i < 3; ++i) pull[size_t(i)].z = -50.0f;
+  ASSERT_TRUE(solver.setExternalForces(pull).ok());
+  const float h = t.options.contactThickness;
+  float lowest = 1e9f;
+  for (int f = 0; f < 120; ++f) {
+    solver.advance(1.0f / 60.0f);
+    for (int i = 0; i < 3; ++i) lowest = std::min(lowest, solver.positions()[size_t(i)].z);
+  }
+  const std::vector<glm::vec3> p = solver.positions();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p[size_t(i)].z, h, 1e-4f) << i;
+  EXPECT_GT(lowest, h - 1e-4f);
+  for (int i = 3; i < 6; ++i)
+    EXPECT_LT(glm::length(p[size_t(i)] - t.mesh.positions[size_t(i)]), 1e-4f);
+  EXPECT_LT(solver.maxSpeed(), 1e-2);
+}
+
+TEST(SpringSolver, ContactImpulsesConserveMomentumWithUnequalMasses) {
+  // The triangles thrown at each other, every vertex its own mass, nothing else acting: the
+  // springs and the contact's impulses are internal, so the total momentum stays what it was;
+  // the inelastic impulses take kinetic energy out, and the triangles do not cross.
+  const TwoSheets t = twoTriangles(1.0f, 0.0f);
+  const std::vector<float> mass = {0.03f, 0.05f, 0.08f, 0.2f, 0.12f, 0.4f};
+  SpringSolver solver = solverWithMasses(t, mass, freeFall());
+  SpringState s = solver.state();
+  for (size_t i = 0; i < 6; ++i)
+    s.velocity[3 * i + 2] = solver.model().order[i] < 3 ? -150.0f : 40.0f;
+  ASSERT_TRUE(solver.setState(s).ok());
+  const auto momentum = [&] {
+    const SpringState now = solver.state();
+    glm::dvec3 m(0.0);
+    for (size_t i = 0; i < 6; ++i)
+      for (int d = 0; d < 3; ++d)
+        m[d] += double(solver.model().mass[i]) * now.velocity[3 * i + size_t(d)];
+    return m;
+  };
+  const glm::dvec3 before = momentum();
+  const double energy = solver.kineticEnergy();
+  size_t pushed = 0;
+  for (int f = 0; f < 10; ++f) {
+    solver.advance(1.0f / 60.0f);
+    pushed += solver.contactsPushing();
+    const glm::dvec3 now = momentum();
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(now[d], before[d], 1e-4) << f;
+    EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;
+  }
+  EXPECT_GT(pushed, 0u);
+  // The top came down at 190 mm/s relative to the bottom, and stopped the thickness above its
+  // plane.
+  const std::vector<glm::vec3> p = solver.positions();
+  const glm::vec3 normal = glm::normalize(glm::cross(p[4] - p[3], p[5] - p[3]));
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_GT(glm::dot(p[i] - p[3], normal), t.options.contactThickness - 1e-3f) << i;
+  EXPECT_LT(solver.kineticEnergy(), 0.5 * energy);
+  // Without the contact the same throw carries the top through the bottom's plane.
+  SpringSolver free = solverWithMasses(t, mass, freeFall(), false);
+  ASSERT_TRUE(free.setState(s).ok());
+  for (int f = 0; f < 10; ++f) free.advance(1.0f / 60.0f);
+  const std::vector<glm::vec3> q = free.positions();
+  const glm::vec3 freeNormal = glm::normalize(glm::cross(q[4] - q[3], q[5] - q[3]));
+  for (size_t i = 0; i < 3; ++i) EXPECT_LT(glm::dot(q[i] - q[3], freeNormal), 0.0f) << i;
+}
+
+TEST(SpringSolver, ContactLeavesPairsThatDoNotComeWithinTheThicknessAlone) {
+  // Triangles 0.8 mm apart (within the thickness's reach, not within it), moving apart, or
+  // toward each other too slowly to come within 0.5 mm in the frames run: the same bits as
+  // without the contact, and no contact acts.
+  const TwoSheets t = twoTriangles(0.8f, 0.0f);
+  const std::vector<float> mass = {0.03f, 0.05f, 0.08f, 0.2f, 0.12f, 0.4f};
+  for (const float speed : {100.0f, 0.0f, -3.0f}) {
+    SpringSolver solver = solverWithMasses(t, mass, freeFall());
+    SpringSolver free = solverWithMasses(t, mass, freeFall(), false);
+    SpringState s = solver.state();
+    for (size_t i = 0; i < 6; ++i)
+      if (solver.model().order[i] < 3) s.velocity[3 * i + 2] = speed;
+    ASSERT_TRUE(solver.setState(s).ok());
+    ASSERT_TRUE(free.setState(s).ok());
+    for (int f = 0; f < 4; ++f) {
+      solver.advance(1.0f / 60.0f);
+      free.advance(1.0f / 60.0f);
+      EXPECT_EQ(solver.contactsPushing(), 0u) << speed;
+    }
+    EXPECT_EQ(solver.state(), free.state()) << speed;
+  }
+  // Faster, they come within it and the contact stops them (the check can fail).
+  SpringSolver solver = solverWithMasses(t, mass, freeFall());
+  SpringState s = solver.state();
+  for (size_t i = 0; i < 6; ++i)
+    if (solver.model().order[i] < 3) s.velocity[3 * i + 2] = -30.0f;
+  ASSERT_TRUE(solver.setState(s).ok());
+  size_t pushed = 0;
+  for (int f = 0; f < 4; ++f) {
+    solver.advance(1.0f / 60.0f);
+    pushed += solver.contactsPushing();
+  }
+  EXPECT_GT(pushed, 0u);
 }
 
 TEST(SpringSolver, StableStepScalesWithSqrtOfMassOverStiffness) {

@@ -73,13 +73,6 @@ bool closestOnSegments(const V3& p0, const V3& p1, const V3& q0, const V3& q1, d
   return true;
 }
 
-// 0 at an edge's ends, 1 from kEndFade of its length inward, C1 between.
-constexpr double kEndFade = 0.1;
-double endFade(double s) {
-  const double x = std::clamp(std::min(s, 1.0 - s) / kEndFade, 0.0, 1.0);
-  return x * x * (3.0 - 2.0 * x);
-}
-
 // A uniform grid over a box, each cell listing the primitives whose box meets it (a counting
 // sort: no allocation once the vectors have grown).
 struct Grid {
@@ -142,7 +135,7 @@ struct Grid {
 }  // namespace
 
 SpringContact::SpringContact(const SpringModel& m)
-    : h_(m.contactThickness), k_(m.contactStiffness), margin_(m.contactThickness) {
+    : h_(m.contactThickness), margin_(m.contactThickness) {
   assert(h_ > 0.0);
   std::unordered_map<uint32_t, uint32_t> local;
   const auto id = [&](uint32_t v) {
@@ -276,12 +269,18 @@ void SpringContact::contacts(const std::vector<double>& p, double limit,
   const auto make = [&](const V3& a, const V3& b, Contact& c) {
     const V3 d = sub(a, b);
     const double len = std::sqrt(dot(d, d));
-    // Exactly touching points have no direction to push along; the velocity filter keeps them
-    // from getting there.
+    // Exactly touching points have no direction to push along; the filter keeps them from
+    // getting there.
     if (!(len < limit) || !(len > 0)) return false;
     c.distance = len;
     c.n = {d[0] / len, d[1] / len, d[2] / len};
     return true;
+  };
+  const auto finish = [&](Contact& c) {
+    c.reach = 0.0;
+    for (int i = 0; i < 4; ++i)
+      c.reach += c.w[size_t(i)] * c.w[size_t(i)] * invMass_[c.v[size_t(i)]];
+    if (c.reach > 0.0) out.push_back(c);
   };
   for (int s = 0; s < 2; ++s) {
     const auto& tris = tris_[1 - s];
@@ -307,7 +306,7 @@ void SpringContact::contacts(const std::vector<double>& p, double limit,
           found = make(q, x, c);
         }
       }
-      if (found) out.push_back(c);
+      if (found) finish(c);
     }
   }
   for (const Pair& pr : ee_) {
@@ -316,10 +315,8 @@ void SpringContact::contacts(const std::vector<double>& p, double limit,
     const V3 p0 = at(p, e0[0]), p1 = at(p, e0[1]), q0 = at(p, e1[0]), q1 = at(p, e1[1]);
     double s, t;
     if (!closestOnSegments(p0, p1, q0, q1, s, t)) continue;
-    // Toward an end of either edge the closest points become a vertex's, which the vertex
-    // contacts already push: the edge contact fades out there, so that no force jumps.
-    const double share = endFade(s) * endFade(t);
-    if (!(share > 0)) continue;
+    // At an end of either edge the closest points are a vertex's, which its own pair has.
+    if (!(s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0)) continue;
     const V3 a = {p0[0] + s * (p1[0] - p0[0]), p0[1] + s * (p1[1] - p0[1]),
                   p0[2] + s * (p1[2] - p0[2])};
     const V3 b = {q0[0] + t * (q1[0] - q0[0]), q0[1] + t * (q1[1] - q0[1]),
@@ -328,107 +325,113 @@ void SpringContact::contacts(const std::vector<double>& p, double limit,
     if (!make(a, b, c)) continue;
     c.v = {e0[0], e0[1], e1[0], e1[1]};
     c.w = {1 - s, s, -(1 - t), -t};
-    c.share = share;
-    out.push_back(c);
+    finish(c);
   }
 }
 
-void SpringContact::filterVelocities(float* v, const float* external, double dt) {
-  gather(external, pushed_);
-  bool changed = false;
-  for (const Contact& c : contacts_) {
-    double vn = 0.0, an = 0.0, s = 0.0;
-    for (int i = 0; i < 4; ++i) {
-      const uint32_t l = c.v[size_t(i)];
-      const double w = c.w[size_t(i)];
-      vn += w * (vel_[3 * l] * c.n[0] + vel_[3 * l + 1] * c.n[1] + vel_[3 * l + 2] * c.n[2]);
-      an += w * invMass_[l] *
-            (pushed_[3 * l] * c.n[0] + pushed_[3 * l + 1] * c.n[1] + pushed_[3 * l + 2] * c.n[2]);
-      s += w * w * invMass_[l];
-    }
-    // At most half the gap closes in one step: a pair meeting fast would otherwise cross
-    // within the step, before the penalty could slow it. The step's push (the external forces,
-    // which throw the lips at each other when a muscle switches on) counts in the closing
-    // speed, but an impulse at most stops the approach, so that it never pushes the pair apart.
-    const double target = -0.5 * c.distance / dt, closing = vn + dt * an;
-    if (!(vn < 0.0) || !(closing < target) || !(s > 0)) continue;
-    const double impulse = c.share * std::min(target - closing, -vn) / s;
-    for (int i = 0; i < 4; ++i) {
-      const uint32_t l = c.v[size_t(i)];
-      const double dv = c.w[size_t(i)] * impulse * invMass_[l];
-      for (int d = 0; d < 3; ++d) vel_[3 * l + size_t(d)] += dv * c.n[size_t(d)];
-    }
-    changed = true;
+double SpringContact::normalSpeed(const Contact& c, const std::vector<double>& u) const {
+  double s = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const size_t l = 3 * size_t(c.v[size_t(i)]);
+    s += c.w[size_t(i)] * (u[l] * c.n[0] + u[l + 1] * c.n[1] + u[l + 2] * c.n[2]);
   }
-  if (!changed) return;
-  for (size_t l = 0; l < global_.size(); ++l)
+  return s;
+}
+
+void SpringContact::applyImpulse(const Contact& c, double impulse, std::vector<double>& u) const {
+  for (int i = 0; i < 4; ++i) {
+    const uint32_t l = c.v[size_t(i)];
+    const double dv = c.w[size_t(i)] * impulse * invMass_[l];
+    for (int d = 0; d < 3; ++d) u[3 * size_t(l) + size_t(d)] += dv * c.n[size_t(d)];
+  }
+}
+
+void SpringContact::applyFriction(const Contact& c, double limit) {
+  V3 rel = {0.0, 0.0, 0.0};
+  for (int i = 0; i < 4; ++i)
     for (int d = 0; d < 3; ++d)
-      v[4 * size_t(global_[l]) + size_t(d)] = float(vel_[3 * l + size_t(d)]);
+      rel[size_t(d)] += c.w[size_t(i)] * vel_[3 * size_t(c.v[size_t(i)]) + size_t(d)];
+  const double un = dot(rel, c.n);
+  const V3 tangential = {rel[0] - un * c.n[0], rel[1] - un * c.n[1], rel[2] - un * c.n[2]};
+  const double speed = std::sqrt(dot(tangential, tangential));
+  if (!(speed > 0.0)) return;
+  // The impulse P = -f t / sum_i w_i^2 / m_i, v_i += w_i P / m_i, slows the pair's relative
+  // tangential velocity t by the fraction f.
+  const double f = std::min(1.0, limit / speed) / c.reach;
+  for (int i = 0; i < 4; ++i) {
+    const uint32_t l = c.v[size_t(i)];
+    const double dv = c.w[size_t(i)] * f * invMass_[l];
+    for (int d = 0; d < 3; ++d) vel_[3 * size_t(l) + size_t(d)] -= dv * tangential[size_t(d)];
+  }
 }
 
-void SpringContact::beforeStep(const float* x, float* v, float* external, float dt) {
+bool SpringContact::filter(double dt) {
+  push_.assign(vel_.size(), 0.0);
+  acted_.assign(contacts_.size(), 0);
+  // Rounding leaves a projected pair a hair off its target: below this it counts as there.
+  const double tolerance = 1e-9 * h_ / dt;
+  bool any = false;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    bool changed = false;
+    for (size_t k = 0; k < contacts_.size(); ++k) {
+      const Contact& c = contacts_[k];
+      // The normal displacement rate this step's positions may have: down to h from beyond
+      // it, apart by kPush of the overlap inside it.
+      const double target =
+          c.distance > h_ ? -(c.distance - h_) / dt : kPush * (h_ - c.distance) / dt;
+      const double u = normalSpeed(c, vel_), q = normalSpeed(c, push_);
+      if (!(u + q < target - tolerance)) continue;
+      acted_[k] = 1;
+      changed = true;
+      // Inelastic: the approach slows to what brings the pair to h, inside h it stops.
+      const double stop = c.distance > h_ ? target : 0.0;
+      const double slowed = std::max(stop - u, 0.0);
+      if (slowed > 0.0) {
+        applyImpulse(c, slowed / c.reach, vel_);
+        applyFriction(c, kFriction * slowed);
+      }
+      // Inside h, this step's positions move the pair apart.
+      const double moved = u + slowed + q;
+      if (moved < target) applyImpulse(c, (target - moved) / c.reach, push_);
+    }
+    any = any || changed;
+    if (!changed) break;
+  }
+  return any;
+}
+
+void SpringContact::beforeStep(const float* x) {
   gather(x, pos_);
+}
+
+void SpringContact::afterStep(float* x, float* v, float dt) {
+  pushing_ = 0;
   gather(v, vel_);
-  // Two vertices approach by at most 2 v_max dt in this step: every pair that close must be in
-  // the list, whose pairs beyond h + margin - 2 (largest move since it was built) may be missing.
+  // Two vertices approach by at most 2 v_max dt in this step: every pair that close to h must
+  // be in the list, whose pairs beyond h + margin - 2 (largest move since it was built) may be
+  // missing.
   const double approach = 2.0 * largestSpeed() * double(dt);
   if (!valid_ || margin_ - 2.0 * largestMove() < approach) {
     margin_ = std::max(h_, 2.0 * approach);
     rebuild();
   }
-  contacts(pos_, h_ + margin_, contacts_);
-  touched_.clear();
-  saved_.clear();
-  pushing_ = 0;
+  contacts(pos_, h_ + approach, contacts_);
   if (contacts_.empty()) return;
-  filterVelocities(v, external, dt);
-  // The penalty, on the contacts within the thickness.
-  contacts_.erase(std::remove_if(contacts_.begin(), contacts_.end(),
-                                 [&](const Contact& c) { return !(c.distance < h_); }),
-                  contacts_.end());
-  pushing_ = contacts_.size();
-  if (contacts_.empty()) return;
-  const size_t L = global_.size();
-  weightSum_.assign(L, 0.0);
-  for (const Contact& c : contacts_)
-    for (int i = 0; i < 4; ++i) weightSum_[c.v[size_t(i)]] += std::abs(c.w[size_t(i)]);
-  force_.assign(3 * L, 0.0);
-  for (const Contact& c : contacts_) {
-    double scale = 1.0;
-    for (int i = 0; i < 4; ++i)
-      if (c.w[size_t(i)] != 0.0)
-        scale = std::min(scale, kMaxWeight / std::max(kMaxWeight, weightSum_[c.v[size_t(i)]]));
-    const double f = k_ * scale * c.share * (h_ - c.distance);
-    for (int i = 0; i < 4; ++i)
-      for (int d = 0; d < 3; ++d)
-        force_[3 * c.v[size_t(i)] + size_t(d)] += c.w[size_t(i)] * f * c.n[size_t(d)];
+  before_ = vel_;
+  if (!filter(double(dt))) return;
+  for (uint8_t a : acted_) pushing_ += a;
+  // Only the vertices the filter changed: the others keep the step's bits.
+  for (size_t l = 0; l < global_.size(); ++l) {
+    const size_t i = 3 * l;
+    if (vel_[i] == before_[i] && vel_[i + 1] == before_[i + 1] && vel_[i + 2] == before_[i + 2] &&
+        push_[i] == 0.0 && push_[i + 1] == 0.0 && push_[i + 2] == 0.0)
+      continue;
+    const size_t g = 4 * size_t(global_[l]);
+    for (size_t d = 0; d < 3; ++d) {
+      v[g + d] = float(vel_[i + d]);
+      x[g + d] = float(pos_[i + d] + double(dt) * (vel_[i + d] + push_[i + d]));
+    }
   }
-  for (uint32_t l = 0; l < L; ++l) {
-    if (force_[3 * l] == 0.0 && force_[3 * l + 1] == 0.0 && force_[3 * l + 2] == 0.0) continue;
-    float* e = external + 4 * size_t(global_[l]);
-    touched_.push_back(global_[l]);
-    saved_.push_back({e[0], e[1], e[2]});
-    for (int d = 0; d < 3; ++d) e[d] += float(force_[3 * l + size_t(d)]);
-  }
-}
-
-void SpringContact::restore(float* external) {
-  for (size_t i = 0; i < touched_.size(); ++i)
-    for (int d = 0; d < 3; ++d)
-      external[4 * size_t(touched_[i]) + size_t(d)] = saved_[i][size_t(d)];
-  touched_.clear();
-  saved_.clear();
-}
-
-double SpringContact::energy(const float* x) const {
-  SpringContact fresh = *this;  // a list built at these positions, whatever the last step's
-  fresh.gather(x, fresh.pos_);
-  fresh.rebuild();
-  fresh.contacts(fresh.pos_, h_, fresh.contacts_);
-  double e = 0.0;
-  for (const Contact& c : fresh.contacts_)
-    e += 0.5 * k_ * c.share * (h_ - c.distance) * (h_ - c.distance);
-  return e;
 }
 
 }  // namespace mimic

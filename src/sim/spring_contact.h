@@ -1,33 +1,38 @@
 #pragma once
 // Contact between the two surfaces of a spring model (SpringModel::contactFirst/Second), such
 // as the two lips: they are kept `thickness` apart, so that they never pass through each other.
-// Internal to mimic_core; the solver runs it before each step (docs/muscles.md, "Contact
+// Internal to mimic_core; the solver runs it around each step (docs/muscles.md, "Contact
 // between the lips").
 //
 // Pairs: a vertex of one surface and its closest point on the other (the nearest of its
 // candidate triangles: one pair per vertex and side), and an edge of one surface and an edge
-// of the other, for the crossings no vertex sees, weighted by a fade to 0 toward either edge's
-// ends (there the closest points become a vertex's, which its own pair already pushes). d is
-// the distance of the two closest points, n their unit difference, w the closest points'
-// barycentric weights on the pair's (up to four) vertices, signed (+ on the first point's).
+// of the other, for the crossings no vertex sees (where their closest points are inside both
+// edges; at an end they are a vertex's, which its own pair sees). d is the distance of the
+// two closest points at the step's start, n their unit difference, w the closest points'
+// barycentric weights on the pair's (up to four) vertices, signed (+ on the first point's),
+// so that the pair's normal speed is u = sum_i w_i v_i.n.
 //
-// Penalty: E = sum k/2 (h - d)^2 over the pairs with d < h, force w_i k (h - d) n on vertex i:
-// minus E's gradient, and momentum is conserved. Where a vertex's |w| over all pushing pairs
-// would sum above kMaxWeight, its pairs are scaled down to it, so the contact adds at most
-// 2 kMaxWeight k to the vertex's Gershgorin row; the solver gives the contact vertices the mass
-// for it, and its stable step counts it.
-//
-// Velocity filter: a pair whose normal speed w.v, plus what the external forces add to it in
-// the step, would close more than half its distance in the step gets an inelastic impulse
-// along n that slows it to that, at most to a standstill (Bridson et al. 2002's repulsion,
-// without the push): a lip thrown at the other faster than the penalty can stop it in one step
-// would cross within the step. An inelastic impulse only takes kinetic energy out.
+// The filter (Bridson, Fedkiw & Anderson 2002, "Robust treatment of collisions, contact and
+// friction for cloth animation", sections 7.1 and 7.2), after the step's velocity update and
+// before its position update (the solver's step wrote P + dt v; the filter moves the vertices
+// it changes to P + dt v' from the step's start, P and the pairs being the step's start's). A
+// pair that would end the step closer than h, u dt < -(d - h), gets the inelastic impulse
+// J = (u* - u) / sum_i w_i^2 / m_i along n, v_i += w_i J n / m_i, which brings u to
+// u* = -(d - h) / dt exactly (to 0 for d <= h): it ends the step at h. sum_i w_i = 0, so the
+// pair's momentum does not change, and it only takes kinetic energy out. With it, Coulomb
+// friction: the pair's relative tangential velocity falls by at most kFriction (u* - u), the
+// same distribution along the tangential direction. A pair already closer than h is moved
+// apart, for this step's positions only (not its velocities), until its normal displacement
+// reaches kPush (h - d): a fraction of the overlap, at most kPush h. Pairs share vertices:
+// kPasses Gauss-Seidel passes over them, stopping early when one changes nothing. None of it is
+// a force, so none enters the stable step; a step in which no pair comes within h is left
+// exactly as the solver computed it.
 //
 // Broad phase: a Verlet list. Candidate pairs within h + margin are gathered on a uniform grid
 // and kept while the largest move of a contact vertex since then, twice over, plus the step's
 // largest approach (twice the fastest contact vertex's speed times dt) stays within the margin:
-// until then every pair that could come within h, or meet in the step, is on the list. The
-// margin is h, or twice the approach where the lips move faster.
+// until then every pair that could come within h in the step is on the list. The margin is h,
+// or twice the approach where the lips move faster.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -39,20 +44,24 @@ namespace mimic {
 
 class SpringContact {
  public:
-  static constexpr double kMaxWeight = 4.0;  // see above
+  static constexpr int kPasses = 4;     // see above
+  static constexpr double kPush = 0.1;  // see above
+  // Without friction the pressed lips never came to rest (the pucker at 1.5 on the default face
+  // still at 0.30 mm/s after 4 s, the lips' middle cycling against each other); 0.5 folded 2
+  // triangles of the coarse transferred face's lower lip under the pucker at 1.5
+  // (docs/muscles.md).
+  static constexpr double kFriction = 0.3;
 
   // Precondition: the model has contact surfaces and a positive thickness.
   explicit SpringContact(const SpringModel& model);
 
-  // Before a step of dt from positions `x` with velocities `v` (the solver's layout: four
-  // floats per vertex, internal order): slows every pair of the two surfaces that would close
-  // more than half its distance in the step (an inelastic impulse along the pair's normal), and
-  // adds the penalty forces to `external`, remembering the values it replaced.
-  void beforeStep(const float* x, float* v, float* external, float dt);
-  // Puts back what addForces() replaced.
-  void restore(float* external);
+  // Before a step, from positions `x` (the solver's layout: four floats per vertex, internal
+  // order): remembers the contact vertices' positions at the step's start.
+  void beforeStep(const float* x);
+  // After the step of dt, which wrote positions `x` and velocities `v`: the filter (above).
+  void afterStep(float* x, float* v, float dt);
 
-  double energy(const float* x) const;
+  // The contacts the last step's filter stopped or pushed apart.
   size_t pushing() const { return pushing_; }
 
  private:
@@ -61,10 +70,10 @@ class SpringContact {
   };
   struct Contact {
     std::array<uint32_t, 4> v;  // local vertices
-    std::array<double, 4> w;    // signed weights: the force on v[i] is w[i] f n
+    std::array<double, 4> w;    // signed weights: the impulse on v[i] is w[i] J n
     double distance;            // d, in (0, limit)
     std::array<double, 3> n;    // unit, from the second point toward the first
-    double share = 1.0;         // an edge contact's fade toward the edges' ends
+    double reach;               // sum_i w_i^2 / m_i
   };
 
   void gather(const float* x, std::vector<double>& out) const;
@@ -73,7 +82,13 @@ class SpringContact {
   void rebuild();
   // The contacts closer than `limit` at positions p.
   void contacts(const std::vector<double>& p, double limit, std::vector<Contact>& out) const;
-  void filterVelocities(float* v, const float* external, double dt);
+  // Normal speed of contact c in velocities u (3 per local vertex).
+  double normalSpeed(const Contact& c, const std::vector<double>& u) const;
+  void applyImpulse(const Contact& c, double impulse, std::vector<double>& u) const;
+  // Slows contact c's relative tangential velocity (in vel_) by at most `limit`.
+  void applyFriction(const Contact& c, double limit);
+  // The Gauss-Seidel passes; whether any pair changed.
+  bool filter(double dt);
 
   // Local vertices 0..L-1: global_[l] the solver's vertex; triangles and edges in local indices,
   // the first surface's, then the second's.
@@ -81,11 +96,11 @@ class SpringContact {
   std::vector<std::array<uint32_t, 3>> tris_[2];
   std::vector<std::array<uint32_t, 2>> edges_[2];
   std::vector<uint32_t> verts_[2];  // the local vertices of each surface's triangles
-  double h_ = 0.0, k_ = 0.0, margin_ = 0.0;
+  double h_ = 0.0, margin_ = 0.0;
 
-  std::vector<double> pos_, built_;  // current and at the last rebuild, 3 per local vertex
+  std::vector<double> pos_, built_;  // at the step's start and at the last rebuild, 3 per local
   std::vector<double> vel_, invMass_;
-  std::vector<double> pushed_;  // the external forces at the step's start, 3 per local vertex
+  std::vector<double> push_;  // the pushes apart, as velocities for this step's positions only
   bool valid_ = false;
   // Candidates from the last rebuild: per vertex of side s, triangles of the other side
   // (CSR over verts_[s]); edge pairs (first, second).
@@ -94,9 +109,8 @@ class SpringContact {
 
   // Scratch, kept to avoid allocations per step.
   std::vector<Contact> contacts_;
-  std::vector<double> weightSum_, force_;
-  std::vector<uint32_t> touched_;
-  std::vector<std::array<float, 3>> saved_;
+  std::vector<uint8_t> acted_;  // per contact
+  std::vector<double> before_;  // the step's velocities, before the filter
   size_t pushing_ = 0;
 };
 

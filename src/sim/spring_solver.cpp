@@ -310,8 +310,6 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
                        std::to_string(vertexCount)};
   if (!std::isfinite(contactThickness) || contactThickness <= 0 || contactThickness > 1e3f)
     return Error{"contact thickness must be in (0, 1000] mm"};
-  if (!std::isfinite(contactStiffness) || contactStiffness < 0 || contactStiffness > 1e9f)
-    return Error{"contact stiffness must be in [0, 1e9]"};
   if (!std::isfinite(hingeStiffness) || hingeStiffness < 0 || hingeStiffness > 1e9f)
     return Error{"hinge stiffness must be in [0, 1e9]"};
   return {};
@@ -319,19 +317,9 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
 
 namespace {
 
-// The contact pass runs where both surfaces exist and push.
+// The contact pass runs where both surfaces exist.
 bool hasContact(const SpringModel& m) {
-  return !m.contactFirst.empty() && !m.contactSecond.empty() && m.contactStiffness > 0.0f;
-}
-
-// Per vertex, whether it belongs to a contact surface.
-std::vector<uint8_t> contactVertices(const SpringModel& m) {
-  std::vector<uint8_t> in(m.vertexCount(), 0);
-  if (hasContact(m))
-    for (const auto* surface : {&m.contactFirst, &m.contactSecond})
-      for (const auto& t : *surface)
-        for (uint32_t v : t) in[v] = 1;
-  return in;
+  return !m.contactFirst.empty() && !m.contactSecond.empty();
 }
 
 }  // namespace
@@ -412,7 +400,6 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
        {std::pair{&o.contactFirst, &m.contactFirst}, std::pair{&o.contactSecond, &m.contactSecond}})
     for (const auto& t : *from) to->push_back({m.inverse[t[0]], m.inverse[t[1]], m.inverse[t[2]]});
   m.contactThickness = o.contactThickness;
-  m.contactStiffness = o.contactStiffness;
   // Likewise the hinges' nodes: where the hinges would raise a node's bound above the stiffest
   // node's, it gets the mass that keeps it there, so they do not shrink the global step.
   if (o.scaleMassWithStiffness && !m.hinges.empty()) {
@@ -480,7 +467,6 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   }
   pos_ = rest_;
   for (auto* v : {&vel_, &force_, &external_}) v->assign(4 * n, 0.0f);
-  if (hasContact(model_)) giveContactMass();
   invMass_.resize(n);
   for (size_t i = 0; i < n; ++i) invMass_[i] = 1.0f / model_.mass[i];
   kernel_ = resolve(options_.kernel);
@@ -555,53 +541,21 @@ Expected<SpringSolver> SpringSolver::create(SpringModel model, const SpringSolve
   return SpringSolver(std::move(model), options);
 }
 
-std::vector<double> SpringSolver::gershgorinRows(bool withContact) const {
-  // Per vertex, the Gershgorin bound of its row of K: 2 sum_j k_ij + k_r + k_n, the hinges' row
-  // sums at rest (their second-derivative term, k (theta - theta0) d2theta/dx2, is zero there)
-  // and the contact's 2 kMaxWeight k_c (spring_contact.h).
+void SpringSolver::computeStableStep() {
+  // Gershgorin: every eigenvalue of M^-1 K is at most max_i (2 sum_j k_ij + k_r) / m_i.
+  // The hinges add their own row sums, at rest (their second-derivative term, k (theta -
+  // theta0) d2theta/dx2, is zero there).
   std::vector<double> ksum(model_.vertexCount(), 0.0), hinge(model_.vertexCount(), 0.0);
   for (size_t s = 0; s < model_.springCount(); ++s) {
     ksum[model_.springA[s]] += model_.stiffness[s];
     ksum[model_.springB[s]] += model_.stiffness[s];
   }
   hingeRowSums(model_, hinge);
-  const std::vector<uint8_t> contact = contactVertices(model_);
-  for (size_t i = 0; i < ksum.size(); ++i) {
-    ksum[i] = 2.0 * ksum[i] + hinge[i] + options_.restStiffness + options_.restNormalStiffness;
-    if (withContact && contact[i])
-      ksum[i] += 2.0 * SpringContact::kMaxWeight * model_.contactStiffness;
-  }
-  return ksum;
-}
-
-void SpringSolver::giveContactMass() {
-  // The contact vertices get the mass that keeps their frequency, penalty included, under the
-  // stiffest node's without it (springs and hinges, whose nodes buildSpringModel already gave
-  // their mass): the stable step stays what it is without contact. Equilibria do not depend on
-  // the masses.
-  const std::vector<double> without = gershgorinRows(false), with = gershgorinRows(true);
   double lambda = 0.0;
-  for (size_t i = 0; i < without.size(); ++i)
-    lambda = std::max(lambda, without[i] / model_.mass[i]);
-  if (!(lambda > 0.0)) return;
-  // The damping grows with the square root of the mass, which keeps a node's damping ratio
-  // h / (2 sqrt(k m)) the skin's. Unscaled, the heavier lips ring (the tightener's lip snapped
-  // into a fold); scaled with the mass, they are overdamped and creep back m times slower
-  // (0.079 mm off rest where the quick settle stops after happiness_2, against 0.013 without
-  // contact; 0.0065 with the square root).
-  dampingScale_.assign(with.size(), 1.0f);
-  for (size_t i = 0; i < with.size(); ++i) {
-    const float m = std::max(model_.mass[i], float(with[i] / lambda));
-    dampingScale_[i] = std::sqrt(m / model_.mass[i]);
-    model_.mass[i] = m;
-  }
-}
-
-void SpringSolver::computeStableStep() {
-  // Gershgorin: every eigenvalue of M^-1 K is at most max_i of the row bound over m_i.
-  const std::vector<double> rows = gershgorinRows(true);
-  double lambda = 0.0;
-  for (size_t i = 0; i < rows.size(); ++i) lambda = std::max(lambda, rows[i] / model_.mass[i]);
+  for (size_t i = 0; i < ksum.size(); ++i)
+    lambda = std::max(
+        lambda, (2.0 * ksum[i] + hinge[i] + options_.restStiffness + options_.restNormalStiffness) /
+                    model_.mass[i]);
   stableDt_ = lambda > 0.0 ? float(options_.safety * 2.0 / std::sqrt(lambda)) : 1.0f;
 }
 
@@ -642,9 +596,7 @@ void SpringSolver::step(float dt, int count) {
     decay_.resize(n);
     dtInvMass_.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      const float h =
-          dampingScale_.empty() ? options_.damping : options_.damping * dampingScale_[i];
-      decay_[i] = std::exp(-h * dt * invMass_[i]);
+      decay_[i] = std::exp(-options_.damping * dt * invMass_[i]);
       dtInvMass_[i] = dt * invMass_[i];
     }
     decayDt_ = dt;
@@ -676,12 +628,12 @@ void SpringSolver::step(float dt, int count) {
     w.passNeeds = hingeNeeds_;
   }
   if (contact_.pass) {
-    // The contact forces change with every step's positions, so no two steps share a pass; the
-    // hinges' pass still runs inside each step.
+    // The contact filter corrects each step's velocities before the next step reads them, so
+    // no two steps share a pass; the hinges' pass still runs inside each step.
     for (int t = 0; t < count; ++t) {
-      contact_.pass->beforeStep(pos_.data(), vel_.data(), external_.data(), dt);
+      contact_.pass->beforeStep(pos_.data());
       steps_(w, 1);
-      contact_.pass->restore(external_.data());
+      contact_.pass->afterStep(pos_.data(), vel_.data(), dt);
     }
     return;
   }
@@ -802,10 +754,6 @@ double SpringSolver::springEnergy() const {
     e += 0.5 * options_.restNormalStiffness * along * along;
   }
   return e + hinges::energy(hingeView(), pos_.data());
-}
-
-double SpringSolver::contactEnergy() const {
-  return contact_.pass ? contact_.pass->energy(pos_.data()) : 0.0;
 }
 
 size_t SpringSolver::contactsPushing() const {

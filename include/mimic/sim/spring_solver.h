@@ -47,13 +47,14 @@ struct SpringModelOptions {
   // them within the stiffest node's bound. Statics are unchanged.
   bool scaleMassWithStiffness = true;
   // Two surfaces of the mesh (triangles, mesh vertex indices; may be empty) that must not pass
-  // through each other, such as the two lips: a vertex of one closer than `contactThickness`
-  // to the other, or an edge of one closer to an edge of the other, is pushed away by a
-  // penalty k_c (thickness - distance). Their vertices get mass for the penalty's stiffness as
-  // for stiffer springs (see docs/muscles.md, "Contact between the lips").
+  // through each other, such as the two lips: after each step's velocity update, a vertex of
+  // one and its closest point on the other, or an edge of each, that would come closer than
+  // `contactThickness` get an inelastic impulse that stops their approach there, and where
+  // they are already closer, a push apart of a fraction of the overlap. Neither enters the
+  // stable step, and a step with no pair that close is the step without contact, bit for bit
+  // (see docs/muscles.md, "Contact between the lips").
   std::vector<std::array<uint32_t, 3>> contactFirst, contactSecond;
-  float contactThickness = 0.5f;     // mm; below the surfaces' distance at rest
-  float contactStiffness = 2000.0f;  // k_c, g/s^2 per contact
+  float contactThickness = 0.5f;  // mm; below the surfaces' distance at rest
   // Signed hinges on these interior edges (mesh vertex pairs, each shared by two consistently
   // oriented triangles): energy 1/2 k (theta - theta0)^2 on the signed dihedral angle theta,
   // k = hingeStiffness (g mm^2/s^2 per rad^2) times the mean stiffness scale of the edge's ends.
@@ -71,9 +72,10 @@ struct SpringModel {
   std::vector<float> restX, restY, restZ;  // P0, internal order
   std::vector<float> normal;               // rest normals, xyz interleaved, internal order
   std::vector<float> mass;
-  // The contact surfaces (internal vertex indices) and their penalty, as in SpringModelOptions.
+  // The contact surfaces (internal vertex indices) and their thickness, as in
+  // SpringModelOptions.
   std::vector<std::array<uint32_t, 3>> contactFirst, contactSecond;
-  float contactThickness = 0.0f, contactStiffness = 0.0f;
+  float contactThickness = 0.0f;
   // Signed hinges, internal indices: the shared edge's ends, then the wings (a in the triangle
   // e0 e1 a, b in e1 e0 b, both counter-clockwise), their stiffness and rest angle, and per
   // hinge the wings' |n|^2 below which the hinge fades out (a tenth of the rest values).
@@ -166,8 +168,7 @@ class SpringSolver {
   // share one pass over memory (each follows the one before a few hundred springs behind, on
   // data still in cache), or with options.threads > 1 consecutive steps run on different
   // threads, each following the one before the same way. With contact surfaces each step runs
-  // alone, its contact forces (spring_contact.h) added to the external ones from the positions
-  // at its start.
+  // alone, followed by the contact's velocity filter (spring_contact.h).
   void step(float dt, int count);
   // Advances one animation frame of `frameTime` seconds in stable substeps.
   StepSummary advance(float frameTime);
@@ -181,17 +182,14 @@ class SpringSolver {
   double kineticEnergy() const;
   double maxSpeed() const;  // mm/s, the fastest node
   double springEnergy() const;
-  // The contact penalty's energy at the current positions, and how many vertex-triangle and
-  // edge-edge contacts pushed in the last step (0 without contact surfaces).
-  double contactEnergy() const;
+  // How many vertex-triangle and edge-edge contacts the last step's contact filter stopped or
+  // pushed apart (0 without contact surfaces).
   size_t contactsPushing() const;
   const SpringModel& model() const { return model_; }
   SimdKernel kernel() const { return kernel_; }  // the one that runs (never kAuto)
 
  private:
   void computeStableStep();
-  std::vector<double> gershgorinRows(bool withContact) const;
-  void giveContactMass();
   void buildSweep();
   hinges::HingeView hingeView() const;
 
@@ -203,7 +201,6 @@ class SpringSolver {
   std::vector<float> invMass_;
   std::vector<float> decay_, dtInvMass_;  // per vertex, for the substep decayDt_
   float decayDt_ = -1.0f;
-  std::vector<float> dampingScale_;  // per vertex, empty: 1 (see giveContactMass)
   float stableDt_ = 0.0f;
   // The springs in the step's order (by smaller end, which comes first), padded to whole
   // groups of the kernel with zero-stiffness, zero-length springs.
