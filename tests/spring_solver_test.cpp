@@ -801,14 +801,15 @@ TEST(SpringSolver, StaysFiniteAtExtremeSettings) {
     for (int k = 0; k < 10; ++k) s.advance(c.frame);
     for (const glm::vec3& p : s.positions())
       ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << c.k;
-    // The same with two contact sheets pressed into each other by the force on every vertex.
-    const TwoSheets t = twoSheets(6, 1.2f);
+    // The same with two contact sheets pressed into each other by the force on every vertex
+    // (small and few frames: at 1e9 a frame takes the 2000 substeps, each with the contact).
+    const TwoSheets t = twoSheets(4, 1.2f);
     SpringModelOptions co = t.options;
     co.edgeStiffness = co.bendStiffness = c.k;
     co.vertexMass = c.mass;
     SpringSolver sheets = makeSolver(t.mesh, co, so);
     ASSERT_TRUE(sheets.setExternalForces(pressing(t, c.force)).ok());
-    for (int k = 0; k < 10; ++k) sheets.advance(c.frame);
+    for (int k = 0; k < 3; ++k) sheets.advance(c.frame);
     for (const glm::vec3& p : sheets.positions())
       ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << c.k;
   }
