@@ -502,6 +502,313 @@ TEST(SpringSolver, DampedEnergyDecreases) {
   EXPECT_LT(energy, 1e-2 * initial);
 }
 
+// Two flat n x n sheets of 2 mm cells facing each other `gap` mm apart, the second shifted by
+// (0.5, 0.3) mm (so that its vertices lie over the first's triangles), as the contact surfaces.
+struct TwoSheets {
+  TriMesh mesh;
+  SpringModelOptions options;
+  int n = 0;
+  size_t half = 0;  // the first sheet's vertices, then the second's
+};
+
+TwoSheets twoSheets(int n, float gap) {
+  TwoSheets t;
+  for (int sheet = 0; sheet < 2; ++sheet) {
+    const uint32_t base = uint32_t(t.mesh.positions.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        t.mesh.positions.push_back({2.0f * i + 0.5f * sheet, 2.0f * j + 0.3f * sheet, sheet * gap});
+    auto& tris = sheet == 0 ? t.options.contactFirst : t.options.contactSecond;
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        const uint32_t a = base + uint32_t(j * n + i), b = a + 1, d = a + uint32_t(n), e = d + 1;
+        tris.push_back({a, b, e});
+        tris.push_back({a, e, d});
+      }
+    t.mesh.triangles.insert(t.mesh.triangles.end(), tris.begin(), tris.end());
+  }
+  t.n = n;
+  t.half = size_t(n) * size_t(n);
+  return t;
+}
+
+// Forces pressing the sheets into each other, f along z on each.
+std::vector<glm::vec3> pressing(const TwoSheets& t, float f) {
+  std::vector<glm::vec3> out(t.mesh.positions.size(), glm::vec3(0.0f, 0.0f, f));
+  for (size_t i = t.half; i < out.size(); ++i) out[i].z = -f;
+  return out;
+}
+
+// Whether segment pq crosses triangle abc (Moller-Trumbore on the segment, in double).
+bool segmentCrosses(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& a,
+                    const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 d = q - p, e1 = b - a, e2 = c - a, h = glm::cross(d, e2);
+  const double det = glm::dot(e1, h);
+  if (std::abs(det) < 1e-18) return false;
+  const glm::dvec3 s = p - a, k = glm::cross(s, e1);
+  const double u = glm::dot(s, h) / det, v = glm::dot(d, k) / det, t = glm::dot(e2, k) / det;
+  return u >= 0 && v >= 0 && u + v <= 1 && t >= 0 && t <= 1;
+}
+
+// Pairs of triangles of the two sheets that intersect (an edge of one crosses the other).
+int sheetCrossings(const TwoSheets& t, const std::vector<glm::vec3>& p) {
+  int n = 0;
+  for (const auto& x : t.options.contactFirst)
+    for (const auto& y : t.options.contactSecond)
+      for (int k = 0; k < 3; ++k)
+        if (segmentCrosses(p[x[k]], p[x[(k + 1) % 3]], p[y[0]], p[y[1]], p[y[2]]) ||
+            segmentCrosses(p[y[k]], p[y[(k + 1) % 3]], p[x[0]], p[x[1]], p[x[2]])) {
+          ++n;
+          break;
+        }
+  return n;
+}
+
+TEST(SpringSolver, ContactKeepsPressedSheetsApart) {
+  // Pressed with 400 each, the rest feedback alone (k_r + k_n = 420) would carry each sheet
+  // 0.95 mm: through the other, 1.2 mm away. With contact they stop the thickness apart.
+  const TwoSheets t = twoSheets(12, 1.2f);
+  for (const bool contact : {false, true}) {
+    SpringModelOptions mo = t.options;
+    if (!contact) mo.contactFirst.clear();
+    SpringSolver solver = makeSolver(t.mesh, mo);
+    ASSERT_TRUE(solver.setExternalForces(pressing(t, 400.0f)).ok());
+    for (int f = 0; f < 90; ++f) {
+      solver.advance(1.0f / 30.0f);
+      if (contact && f % 10 == 0) {
+        EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;
+      }
+    }
+    const std::vector<glm::vec3> p = solver.positions();
+    // The middle vertex of the first sheet and the second's vertex beside it.
+    const size_t middle = size_t(t.n / 2) * size_t(t.n + 1);
+    const float through = p[middle].z - p[t.half + middle].z;
+    if (contact) {
+      EXPECT_EQ(sheetCrossings(t, p), 0);
+      // The vertices are offset along the sheets, which bend a little: about the thickness.
+      EXPECT_LT(through, -0.98f * t.options.contactThickness);
+      EXPECT_GT(through, -1.2f * t.options.contactThickness);
+      EXPECT_GT(solver.contactsPushing(), 0u);
+    } else {
+      EXPECT_GT(through, 0.6f);  // 0.95 + 0.95 - 1.2 = 0.7 mm through
+    }
+  }
+}
+
+TEST(SpringSolver, ContactNeverActsAtRest) {
+  // 1.2 mm apart, thickness 0.5: exactly at rest, bit for bit. With a thickness above the gap
+  // the same sheets are pushed apart (the check can fail).
+  const TwoSheets t = twoSheets(10, 1.2f);
+  for (const float thickness : {0.5f, 1.5f}) {
+    SpringModelOptions mo = t.options;
+    mo.contactThickness = thickness;
+    SpringSolver solver = makeSolver(t.mesh, mo);
+    for (int f = 0; f < 30; ++f) solver.advance(1.0f / 30.0f);
+    const auto p = solver.positions();
+    size_t moved = 0;
+    for (size_t i = 0; i < p.size(); ++i) moved += p[i] != t.mesh.positions[i];
+    if (thickness < 1.2f) {
+      EXPECT_EQ(moved, 0u);
+      EXPECT_EQ(solver.kineticEnergy(), 0.0);
+      EXPECT_EQ(solver.contactsPushing(), 0u);
+    } else {
+      EXPECT_EQ(moved, p.size());
+    }
+  }
+}
+
+TEST(SpringSolver, ContactAddsNoEnergy) {
+  // Undamped sheets thrown at each other at 60 mm/s each: the energy (kinetic, springs and
+  // rest feedback) never rises above what they started with, and they do not pass through each
+  // other.
+  const TwoSheets t = twoSheets(10, 1.2f);
+  SpringSolverOptions so;
+  so.damping = 0.0f;
+  SpringSolver solver = makeSolver(t.mesh, t.options, so);
+  SpringState s = solver.state();
+  for (size_t i = 0; i < solver.model().vertexCount(); ++i)
+    s.velocity[3 * i + 2] = solver.model().order[i] < t.half ? 60.0f : -60.0f;
+  ASSERT_TRUE(solver.setState(s).ok());
+  const auto energy = [&] { return solver.kineticEnergy() + solver.springEnergy(); };
+  const double initial = energy();
+  size_t pushed = 0;
+  for (int f = 0; f < 60; ++f) {
+    solver.advance(1.0f / 60.0f);
+    pushed += solver.contactsPushing();
+    EXPECT_LE(energy(), initial * 1.001) << "frame " << f;
+    EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << "frame " << f;
+  }
+  EXPECT_GT(pushed, 0u);  // they met
+}
+
+TEST(SpringSolver, ContactSurfacesAreValidated) {
+  TwoSheets t = twoSheets(4, 1.2f);
+  SpringModelOptions o = t.options;
+  o.contactSecond[0][2] = 999;
+  EXPECT_FALSE(buildSpringModel(t.mesh, o).ok());
+  for (const float h : {0.0f, -1.0f, std::nanf("")}) {
+    o = t.options;
+    o.contactThickness = h;
+    EXPECT_FALSE(buildSpringModel(t.mesh, o).ok()) << h;
+  }
+}
+
+TEST(SpringSolver, ContactKeepsTheMassesAndTheStableStepAndCopiesWithTheSolver) {
+  // The contact is a velocity filter, not a force: the masses and the step are the springs'.
+  const TwoSheets t = twoSheets(8, 1.2f);
+  SpringModelOptions without = t.options;
+  without.contactFirst.clear();
+  SpringSolver plain = makeSolver(t.mesh, without), solver = makeSolver(t.mesh, t.options);
+  EXPECT_EQ(solver.model().mass, plain.model().mass);
+  EXPECT_EQ(solver.stableTimeStep(), plain.stableTimeStep());
+  ASSERT_TRUE(solver.setExternalForces(pressing(t, 400.0f)).ok());
+  for (int f = 0; f < 5; ++f) solver.advance(1.0f / 30.0f);
+  SpringSolver copy = solver;
+  for (int f = 0; f < 10; ++f) {
+    solver.advance(1.0f / 30.0f);
+    copy.advance(1.0f / 30.0f);
+  }
+  EXPECT_GT(solver.contactsPushing(), 0u);
+  EXPECT_EQ(copy.state(), solver.state());
+}
+
+// A triangle of the first contact surface over a larger one of the second, `gap` mm above
+// it: top (0, 1, 2) around (0, 0, gap), tilted by `tilt` mm along y; bottom (3, 4, 5) in z = 0.
+TwoSheets twoTriangles(float gap, float tilt) {
+  TwoSheets t;
+  t.mesh.positions = {{-1.0f, -1.0f, gap},  {1.0f, -1.0f, gap},  {0.0f, 1.0f, gap + tilt},
+                      {-8.0f, -6.0f, 0.0f}, {8.0f, -6.0f, 0.0f}, {0.0f, 8.0f, 0.0f}};
+  t.options.contactFirst = {{0, 1, 2}};
+  t.options.contactSecond = {{3, 4, 5}};
+  t.mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
+  t.half = 3;
+  return t;
+}
+
+// No rest feedback, no damping: the contact and the triangles' own springs are all there is.
+SpringSolverOptions freeFall() {
+  SpringSolverOptions so;
+  so.damping = 0.0f;
+  so.restStiffness = 0.0f;
+  so.restNormalStiffness = 0.0f;
+  return so;
+}
+
+SpringSolver solverWithMasses(const TwoSheets& t, const std::vector<float>& mass,
+                              const SpringSolverOptions& so, bool contact = true) {
+  SpringModelOptions mo = t.options;
+  if (!contact) mo.contactFirst.clear();
+  SpringModel model = *buildSpringModel(t.mesh, mo);
+  for (size_t i = 0; i < model.vertexCount(); ++i) model.mass[i] = mass[model.order[i]];
+  return SpringSolver(std::move(model), so);
+}
+
+TEST(SpringSolver, ContactStopsAFallingTriangleAtTheThickness) {
+  // A tilted triangle pulled down (1000 mm/s^2) onto one 10^9 times heavier, which does not
+  // move: the lowest vertex lands first and the others follow, each stopping at the thickness
+  // above the plane z = 0 and never below it.
+  const TwoSheets t = twoTriangles(3.0f, 1.0f);
+  SpringSolverOptions so = freeFall();
+  so.damping = 0.5f;  // the fall's swing about the first landed vertex dies out
+  SpringSolver solver = solverWithMasses(t, {0.05f, 0.05f, 0.05f, 5e7f, 5e7f, 5e7f}, so);
+  std::vector<glm::vec3> pull(6, glm::vec3(0.0f));
+  for (int i = 0; i < 3; ++i) pull[size_t(i)].z = -50.0f;
+  ASSERT_TRUE(solver.setExternalForces(pull).ok());
+  const float h = t.options.contactThickness;
+  float lowest = 1e9f;
+  for (int f = 0; f < 120; ++f) {
+    solver.advance(1.0f / 60.0f);
+    for (int i = 0; i < 3; ++i) lowest = std::min(lowest, solver.positions()[size_t(i)].z);
+  }
+  const std::vector<glm::vec3> p = solver.positions();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p[size_t(i)].z, h, 1e-4f) << i;
+  EXPECT_GT(lowest, h - 1e-4f);
+  for (int i = 3; i < 6; ++i)
+    EXPECT_LT(glm::length(p[size_t(i)] - t.mesh.positions[size_t(i)]), 1e-4f);
+  EXPECT_LT(solver.maxSpeed(), 1e-2);
+}
+
+TEST(SpringSolver, ContactImpulsesConserveMomentumWithUnequalMasses) {
+  // The triangles thrown at each other, every vertex its own mass, nothing else acting: the
+  // springs and the contact's impulses are internal, so the total momentum stays what it was;
+  // the inelastic impulses take kinetic energy out, and the triangles do not cross.
+  const TwoSheets t = twoTriangles(1.0f, 0.0f);
+  const std::vector<float> mass = {0.03f, 0.05f, 0.08f, 0.2f, 0.12f, 0.4f};
+  SpringSolver solver = solverWithMasses(t, mass, freeFall());
+  SpringState s = solver.state();
+  for (size_t i = 0; i < 6; ++i)
+    s.velocity[3 * i + 2] = solver.model().order[i] < 3 ? -150.0f : 40.0f;
+  ASSERT_TRUE(solver.setState(s).ok());
+  const auto momentum = [&] {
+    const SpringState now = solver.state();
+    glm::dvec3 m(0.0);
+    for (size_t i = 0; i < 6; ++i)
+      for (int d = 0; d < 3; ++d)
+        m[d] += double(solver.model().mass[i]) * now.velocity[3 * i + size_t(d)];
+    return m;
+  };
+  const glm::dvec3 before = momentum();
+  const double energy = solver.kineticEnergy();
+  size_t pushed = 0;
+  for (int f = 0; f < 10; ++f) {
+    solver.advance(1.0f / 60.0f);
+    pushed += solver.contactsPushing();
+    const glm::dvec3 now = momentum();
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(now[d], before[d], 1e-4) << f;
+    EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;
+  }
+  EXPECT_GT(pushed, 0u);
+  // The top came down at 190 mm/s relative to the bottom, and stopped the thickness above its
+  // plane.
+  const std::vector<glm::vec3> p = solver.positions();
+  const glm::vec3 normal = glm::normalize(glm::cross(p[4] - p[3], p[5] - p[3]));
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_GT(glm::dot(p[i] - p[3], normal), t.options.contactThickness - 1e-3f) << i;
+  EXPECT_LT(solver.kineticEnergy(), 0.5 * energy);
+  // Without the contact the same throw carries the top through the bottom's plane.
+  SpringSolver free = solverWithMasses(t, mass, freeFall(), false);
+  ASSERT_TRUE(free.setState(s).ok());
+  for (int f = 0; f < 10; ++f) free.advance(1.0f / 60.0f);
+  const std::vector<glm::vec3> q = free.positions();
+  const glm::vec3 freeNormal = glm::normalize(glm::cross(q[4] - q[3], q[5] - q[3]));
+  for (size_t i = 0; i < 3; ++i) EXPECT_LT(glm::dot(q[i] - q[3], freeNormal), 0.0f) << i;
+}
+
+TEST(SpringSolver, ContactLeavesPairsThatDoNotComeWithinTheThicknessAlone) {
+  // Triangles 0.8 mm apart (within the thickness's reach, not within it), moving apart, or
+  // toward each other too slowly to come within 0.5 mm in the frames run: the same bits as
+  // without the contact, and no contact acts.
+  const TwoSheets t = twoTriangles(0.8f, 0.0f);
+  const std::vector<float> mass = {0.03f, 0.05f, 0.08f, 0.2f, 0.12f, 0.4f};
+  for (const float speed : {100.0f, 0.0f, -3.0f}) {
+    SpringSolver solver = solverWithMasses(t, mass, freeFall());
+    SpringSolver free = solverWithMasses(t, mass, freeFall(), false);
+    SpringState s = solver.state();
+    for (size_t i = 0; i < 6; ++i)
+      if (solver.model().order[i] < 3) s.velocity[3 * i + 2] = speed;
+    ASSERT_TRUE(solver.setState(s).ok());
+    ASSERT_TRUE(free.setState(s).ok());
+    for (int f = 0; f < 4; ++f) {
+      solver.advance(1.0f / 60.0f);
+      free.advance(1.0f / 60.0f);
+      EXPECT_EQ(solver.contactsPushing(), 0u) << speed;
+    }
+    EXPECT_EQ(solver.state(), free.state()) << speed;
+  }
+  // Faster, they come within it and the contact stops them (the check can fail).
+  SpringSolver solver = solverWithMasses(t, mass, freeFall());
+  SpringState s = solver.state();
+  for (size_t i = 0; i < 6; ++i)
+    if (solver.model().order[i] < 3) s.velocity[3 * i + 2] = -30.0f;
+  ASSERT_TRUE(solver.setState(s).ok());
+  size_t pushed = 0;
+  for (int f = 0; f < 4; ++f) {
+    solver.advance(1.0f / 60.0f);
+    pushed += solver.contactsPushing();
+  }
+  EXPECT_GT(pushed, 0u);
+}
+
 TEST(SpringSolver, StableStepScalesWithSqrtOfMassOverStiffness) {
   const TriMesh mesh = grid(8, 8);
   SpringModelOptions light;
@@ -560,6 +867,17 @@ TEST(SpringSolver, StaysFiniteAtExtremeSettings) {
     ASSERT_TRUE(s.setExternalForces(f).ok());
     for (int k = 0; k < 10; ++k) s.advance(c.frame);
     for (const glm::vec3& p : s.positions())
+      ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << c.k;
+    // The same with two contact sheets pressed into each other by the force on every vertex
+    // (small and few frames: at 1e9 a frame takes the 2000 substeps, each with the contact).
+    const TwoSheets t = twoSheets(4, 1.2f);
+    SpringModelOptions co = t.options;
+    co.edgeStiffness = co.bendStiffness = c.k;
+    co.vertexMass = c.mass;
+    SpringSolver sheets = makeSolver(t.mesh, co, so);
+    ASSERT_TRUE(sheets.setExternalForces(pressing(t, c.force)).ok());
+    for (int k = 0; k < 3; ++k) sheets.advance(c.frame);
+    for (const glm::vec3& p : sheets.positions())
       ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << c.k;
   }
   SpringSolver s = makeSolver(mesh);

@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "spring_contact.h"
 #include "spring_hinges.h"
 #include "spring_sweep.h"
 
@@ -318,10 +319,27 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
   for (float s : restScale)
     if (!std::isfinite(s) || s < 0 || s > 1e3f)
       return Error{"rest feedback scales must be in [0, 1000]"};
+  for (const auto* surface : {&contactFirst, &contactSecond})
+    for (const auto& t : *surface)
+      for (uint32_t v : t)
+        if (v >= vertexCount)
+          return Error{"contact surface triangle indexes vertex " + std::to_string(v) + " of " +
+                       std::to_string(vertexCount)};
+  if (!std::isfinite(contactThickness) || contactThickness <= 0 || contactThickness > 1e3f)
+    return Error{"contact thickness must be in (0, 1000] mm"};
   if (!std::isfinite(hingeStiffness) || hingeStiffness < 0 || hingeStiffness > 1e9f)
     return Error{"hinge stiffness must be in [0, 1e9]"};
   return {};
 }
+
+namespace {
+
+// The contact pass runs where both surfaces exist.
+bool hasContact(const SpringModel& m) {
+  return !m.contactFirst.empty() && !m.contactSecond.empty();
+}
+
+}  // namespace
 
 Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& o) {
   MeshCheckOptions check;
@@ -398,6 +416,10 @@ Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOpt
       if (base[i] > 0.0 && scaled[i] > base[i])
         m.mass[i] = float(o.vertexMass * scaled[i] / base[i]);
   }
+  for (const auto& [from, to] :
+       {std::pair{&o.contactFirst, &m.contactFirst}, std::pair{&o.contactSecond, &m.contactSecond}})
+    for (const auto& t : *from) to->push_back({m.inverse[t[0]], m.inverse[t[1]], m.inverse[t[2]]});
+  m.contactThickness = o.contactThickness;
   // Likewise the hinges' nodes: where the hinges would raise a node's bound above the stiffest
   // node's, it gets the mass that keeps it there, so they do not shrink the global step.
   if (o.scaleMassWithStiffness && !m.hinges.empty()) {
@@ -476,6 +498,7 @@ SpringSolver::SpringSolver(SpringModel model, const SpringSolverOptions& options
   chunk_ = built.chunk;
   buildSweep();
   computeStableStep();
+  if (hasContact(model_)) contact_.pass = std::make_unique<SpringContact>(model_);
 }
 
 void SpringSolver::buildSweep() {
@@ -628,6 +651,16 @@ void SpringSolver::step(float dt, int count) {
     w.passChunk = hingeChunk_;
     w.passNeeds = hingeNeeds_;
   }
+  if (contact_.pass) {
+    // The contact filter corrects each step's velocities before the next step reads them, so
+    // no two steps share a pass; the hinges' pass still runs inside each step.
+    for (int t = 0; t < count; ++t) {
+      contact_.pass->beforeStep(pos_.data());
+      steps_(w, 1);
+      contact_.pass->afterStep(pos_.data(), vel_.data(), dt);
+    }
+    return;
+  }
   if (options_.threads > 1 && count > 1) {
     if (!threads_.pool) threads_.pool.reset(new StepThreads(options_.threads));
     threads_.pool->run(chunk_, w, count);
@@ -758,8 +791,24 @@ double SpringSolver::springEnergy() const {
   return e + hinges::energy(hingeView(), pos_.data());
 }
 
+size_t SpringSolver::contactsPushing() const {
+  return contact_.pass ? contact_.pass->pushing() : 0;
+}
+
 void SpringSolver::StepThreadsDeleter::operator()(StepThreads* t) const {
   delete t;
+}
+
+SpringSolver::ContactHolder::ContactHolder() = default;
+SpringSolver::ContactHolder::~ContactHolder() = default;
+SpringSolver::ContactHolder::ContactHolder(ContactHolder&&) noexcept = default;
+SpringSolver::ContactHolder& SpringSolver::ContactHolder::operator=(ContactHolder&&) noexcept =
+    default;
+SpringSolver::ContactHolder::ContactHolder(const ContactHolder& other)
+    : pass(other.pass ? std::make_unique<SpringContact>(*other.pass) : nullptr) {}
+SpringSolver::ContactHolder& SpringSolver::ContactHolder::operator=(const ContactHolder& other) {
+  if (this != &other) pass = other.pass ? std::make_unique<SpringContact>(*other.pass) : nullptr;
+  return *this;
 }
 
 }  // namespace mimic

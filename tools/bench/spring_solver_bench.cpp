@@ -216,25 +216,45 @@ void BM_BuildSpringModel(benchmark::State& state) {
 
 // One 30 fps animation frame of the default face as the viewer runs it: the muscles' forces for
 // the frame's amplitudes (an expression that changes every frame, so the sparse force sum is
-// paid each time), then every substep that stability needs. Arg: the lip hinges' rings
-// (FaceRigOptions::lipHingeRings; 1 is the default, 0 the skin without hinges).
-void BM_DefaultFaceFrame30fps(benchmark::State& state) {
-  FaceRigOptions options;
-  options.lipHingeRings = int(state.range(0));
-  FaceRig rig = *FaceRig::create(referenceMask(), options);
-  const std::vector<double> target = *rig.muscles().expressionAmplitudes("happiness_2");
+// paid each time), then every substep that stability needs, under `target` amplitudes ramped
+// between `low` and 1. Args: the lips' contact (1, the default) or none (0), and the lip
+// hinges' rings (FaceRigOptions::lipHingeRings; 1 is the default, 0 the skin without hinges).
+void faceFrames(benchmark::State& state, const std::vector<double>& target, double low) {
+  FaceRigOptions o;
+  if (state.range(0) == 0) o.lipContactRows = 0;
+  o.lipHingeRings = int(state.range(1));
+  FaceRig rig = *FaceRig::create(referenceMask(), o);
   std::vector<double> amps(target.size());
   int substeps = 0, frame = 0;
+  double pushing = 0.0;
   for (auto _ : state) {
-    const double ramp = 0.5 + 0.5 * std::sin(0.1 * frame++);
+    const double ramp = low + (1.0 - low) * (0.5 + 0.5 * std::sin(0.1 * frame++));
     for (size_t i = 0; i < amps.size(); ++i) amps[i] = ramp * target[i];
     (void)rig.setAmplitudes(amps);
     substeps = rig.advance(1.0f / 30.0f).substeps;
+    pushing += double(rig.solver().contactsPushing());
   }
   state.counters["substeps"] = substeps;
   state.counters["vertices"] = double(rig.restMesh().mesh.vertexCount());
   state.counters["springs"] = double(rig.solver().model().springCount());
+  state.counters["contact_triangles"] =
+      double(rig.solver().model().contactFirst.size() + rig.solver().model().contactSecond.size());
+  state.counters["pushing_per_frame"] = frame > 0 ? pushing / frame : 0.0;
   state.counters["hinges"] = double(rig.solver().model().hingeCount());
+}
+
+void BM_DefaultFaceFrame30fps(benchmark::State& state) {
+  const FaceRig rig = *FaceRig::create(referenceMask());
+  faceFrames(state, *rig.muscles().expressionAmplitudes("happiness_2"), 0.0);
+}
+
+// The lips pressed into each other: the pucker between amplitude 1 and 2 (without contact they
+// pass through each other from 1.5 on).
+void BM_LipsPressedFrame30fps(benchmark::State& state) {
+  const FaceRig rig = *FaceRig::create(referenceMask());
+  std::vector<double> target(rig.muscles().actionCount(), 0.0);
+  target[*rig.muscles().find("orbicularis_oris_pucker")] = kMaxActionAmplitude;
+  faceFrames(state, target, 0.5);
 }
 
 // Args: vertices, shuffled, (solver only) bending springs on, steps per call (1: step(dt);
@@ -251,6 +271,13 @@ BENCHMARK(BM_SpringSolverThreads)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DefaultFaceFrame30fps)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DefaultFaceFrame30fps)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LipsPressedFrame30fps)->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -52,6 +52,15 @@ struct SpringModelOptions {
   // stiff nose does not shrink the whole face's time step, and hinge nodes the mass that keeps
   // them within the stiffest node's bound. Statics are unchanged.
   bool scaleMassWithStiffness = true;
+  // Two surfaces of the mesh (triangles, mesh vertex indices; may be empty) that must not pass
+  // through each other, such as the two lips: after each step's velocity update, a vertex of
+  // one and its closest point on the other, or an edge of each, that would come closer than
+  // `contactThickness` get an inelastic impulse that stops their approach there, and where
+  // they are already closer, a push apart of a fraction of the overlap. Neither enters the
+  // stable step, and a step with no pair that close is the step without contact, bit for bit
+  // (see docs/muscles.md, "Contact between the lips").
+  std::vector<std::array<uint32_t, 3>> contactFirst, contactSecond;
+  float contactThickness = 0.5f;  // mm; below the surfaces' distance at rest
   // Signed hinges on these interior edges (mesh vertex pairs, each shared by two consistently
   // oriented triangles): energy 1/2 k (theta - theta0)^2 on the signed dihedral angle theta,
   // k = hingeStiffness (g mm^2/s^2 per rad^2) times the mean stiffness scale of the edge's ends.
@@ -70,6 +79,10 @@ struct SpringModel {
   std::vector<float> normal;               // rest normals, xyz interleaved, internal order
   std::vector<float> mass;
   std::vector<float> restScale;  // per vertex, multiplies k_r and k_n (empty: all ones)
+  // The contact surfaces (internal vertex indices) and their thickness, as in
+  // SpringModelOptions.
+  std::vector<std::array<uint32_t, 3>> contactFirst, contactSecond;
+  float contactThickness = 0.0f;
   // Signed hinges, internal indices: the shared edge's ends, then the wings (a in the triangle
   // e0 e1 a, b in e1 e0 b, both counter-clockwise), their stiffness and rest angle, and per
   // hinge the wings' |n|^2 below which the hinge fades out (a tenth of the rest values).
@@ -82,6 +95,7 @@ struct SpringModel {
 
 Expected<SpringModel> buildSpringModel(const TriMesh& mesh, const SpringModelOptions& options = {});
 
+class SpringContact;
 namespace sweep {
 struct Sweep;
 struct Cursor;
@@ -161,7 +175,8 @@ class SpringSolver {
   // `count` steps of dt: the same bits as calling step(dt) `count` times, but up to four steps
   // share one pass over memory (each follows the one before a few hundred springs behind, on
   // data still in cache), or with options.threads > 1 consecutive steps run on different
-  // threads, each following the one before the same way.
+  // threads, each following the one before the same way. With contact surfaces each step runs
+  // alone, followed by the contact's velocity filter (spring_contact.h).
   void step(float dt, int count);
   // Advances one animation frame of `frameTime` seconds in stable substeps.
   StepSummary advance(float frameTime);
@@ -175,6 +190,9 @@ class SpringSolver {
   double kineticEnergy() const;
   double maxSpeed() const;  // mm/s, the fastest node
   double springEnergy() const;
+  // How many vertex-triangle and edge-edge contacts the last step's contact filter stopped or
+  // pushed apart (0 without contact surfaces).
+  size_t contactsPushing() const;
   const SpringModel& model() const { return model_; }
   SimdKernel kernel() const { return kernel_; }  // the one that runs (never kAuto)
 
@@ -223,6 +241,17 @@ class SpringSolver {
     ThreadsHolder& operator=(ThreadsHolder&&) = default;
   };
   ThreadsHolder threads_;
+  // The contact pass (spring_contact.h), null without contact surfaces; copied with the solver.
+  struct ContactHolder {
+    std::unique_ptr<SpringContact> pass;
+    ContactHolder();
+    ~ContactHolder();
+    ContactHolder(const ContactHolder& other);
+    ContactHolder& operator=(const ContactHolder& other);
+    ContactHolder(ContactHolder&&) noexcept;
+    ContactHolder& operator=(ContactHolder&&) noexcept;
+  };
+  ContactHolder contact_;
 };
 
 }  // namespace mimic
