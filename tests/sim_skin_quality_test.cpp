@@ -172,10 +172,13 @@ TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   }
 }
 
-// jaw_open alone on `rig`, settled at `amplitude`.
+// jaw_open alone on `rig`, settled at `amplitude`: every other action at 0, whatever the
+// shared rig held from the test before (foldsOf leaves its action set).
 std::vector<glm::vec3> jawOpen(FaceRig& rig, double amplitude) {
+  std::vector<double> amps(rig.muscles().actionCount(), 0.0);
+  amps[*rig.muscles().find("jaw_open")] = amplitude;
   rig.resetToRest();
-  EXPECT_TRUE(rig.setAmplitude("jaw_open", amplitude).ok());
+  EXPECT_TRUE(rig.setAmplitudes(amps).ok());
   EXPECT_TRUE(rig.settle().converged) << amplitude;
   return rig.positions();
 }
