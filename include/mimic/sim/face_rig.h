@@ -23,9 +23,10 @@
 
 namespace mimic {
 
-// The largest node area of the default face (reference mask, default tessellation), mm^2: the
-// grid the mask's strengths are calibrated on (FaceRigOptions::restReferenceArea).
-// Defined in face_rig.cpp.
+// About the 99.5th percentile of the default face's node areas (reference mask, default
+// tessellation: 7.57 mm^2; its largest node is 10.76), mm^2: the grid the mask's strengths are
+// calibrated on, and the largest reference at which the coarse faces fold nothing at amplitude
+// 1 (FaceRigOptions::restReferenceArea; docs/muscles.md). Defined in face_rig.cpp.
 extern const double kRestReferenceArea;
 
 struct FaceRigOptions {
