@@ -236,6 +236,17 @@ TEST(FaceRig, ZeroForcesLeaveTheFaceExactlyAtRest) {
   }
 }
 
+// Kinetic + springs + rest feedback - F.(x - x0) under constant forces F: the energy a damped
+// explicit step can only take out.
+double dampedEnergy(const FaceRig& rig, const std::vector<glm::vec3>& forces) {
+  const std::vector<glm::vec3>& rest = rig.restMesh().mesh.positions;
+  const std::vector<glm::vec3> p = rig.positions();
+  double work = 0.0;
+  for (size_t i = 0; i < p.size(); ++i)
+    work += glm::dot(glm::dvec3(forces[i]), glm::dvec3(p[i] - rest[i]));
+  return rig.solver().kineticEnergy() + rig.solver().springEnergy() - work;
+}
+
 // Under constant forces the damped system's energy including the forces' potential
 // (kinetic + springs + rest feedback - F.(x - x0)) can only decrease.
 TEST(FaceRig, DampedEnergyDecreasesUnderConstantForces) {
@@ -243,14 +254,7 @@ TEST(FaceRig, DampedEnergyDecreasesUnderConstantForces) {
   ASSERT_TRUE(rig.setExpression("surprise").ok());
   std::vector<glm::vec3> forces;
   rig.muscles().forces(rig.amplitudes(), forces);
-  const std::vector<glm::vec3>& rest = rig.restMesh().mesh.positions;
-  const auto energy = [&] {
-    const std::vector<glm::vec3> p = rig.positions();
-    double work = 0.0;
-    for (size_t i = 0; i < p.size(); ++i)
-      work += glm::dot(glm::dvec3(forces[i]), glm::dvec3(p[i] - rest[i]));
-    return rig.solver().kineticEnergy() + rig.solver().springEnergy() - work;
-  };
+  const auto energy = [&] { return dampedEnergy(rig, forces); };
   double previous = energy();
   for (int f = 0; f < 40; ++f) {
     rig.advance(1.0f / 60.0f);
@@ -269,14 +273,7 @@ TEST(FaceRig, DampedEnergyDecreasesWithTheLipsPressed) {
   ASSERT_TRUE(rig.setAmplitude("orbicularis_oris_pucker", kMaxActionAmplitude).ok());
   std::vector<glm::vec3> forces;
   rig.muscles().forces(rig.amplitudes(), forces);
-  const std::vector<glm::vec3>& rest = rig.restMesh().mesh.positions;
-  const auto energy = [&] {
-    const std::vector<glm::vec3> p = rig.positions();
-    double work = 0.0;
-    for (size_t i = 0; i < p.size(); ++i)
-      work += glm::dot(glm::dvec3(forces[i]), glm::dvec3(p[i] - rest[i]));
-    return rig.solver().kineticEnergy() + rig.solver().springEnergy() - work;
-  };
+  const auto energy = [&] { return dampedEnergy(rig, forces); };
   double previous = energy();
   size_t pushed = 0;
   for (int f = 0; f < 60; ++f) {

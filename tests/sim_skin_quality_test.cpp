@@ -15,6 +15,7 @@
 #include "mimic/mask/mask_io.h"
 #include "mimic/sim/face_rig.h"
 #include "mimic/transfer/mask_transfer.h"
+#include "test_meshes.h"
 #include "transfer_faces.h"
 
 namespace mimic {
@@ -233,26 +234,7 @@ TEST(SkinQuality, TheLipsPartWithTheJawAndNeutralStaysAtRest) {
 
 // --- The lips do not pass through each other ---
 
-// Whether segment pq crosses triangle abc (Moller-Trumbore on the segment, in double).
-bool segmentCrosses(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& a,
-                    const glm::dvec3& b, const glm::dvec3& c) {
-  const glm::dvec3 d = q - p, e1 = b - a, e2 = c - a, h = glm::cross(d, e2);
-  const double det = glm::dot(e1, h);
-  if (std::abs(det) < 1e-18) return false;
-  const glm::dvec3 s = p - a, k = glm::cross(s, e1);
-  const double u = glm::dot(s, h) / det, v = glm::dot(d, k) / det, t = glm::dot(e2, k) / det;
-  return u >= 0 && v >= 0 && u + v <= 1 && t >= 0 && t <= 1;
-}
-
-// Two triangles without a common vertex intersect where an edge of one crosses the other.
-bool trianglesIntersect(const std::vector<glm::vec3>& p, const std::array<uint32_t, 3>& x,
-                        const std::array<uint32_t, 3>& y) {
-  for (int k = 0; k < 3; ++k) {
-    if (segmentCrosses(p[x[k]], p[x[(k + 1) % 3]], p[y[0]], p[y[1]], p[y[2]])) return true;
-    if (segmentCrosses(p[y[k]], p[y[(k + 1) % 3]], p[x[0]], p[x[1]], p[x[2]])) return true;
-  }
-  return false;
-}
+using testing_meshes::trianglesIntersect;
 
 // Pairs of intersecting triangles between the upper lip and the lower lip: the skin's
 // triangles within 8 grid rows above and below the slit, from 3 columns beyond each corner

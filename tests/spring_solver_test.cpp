@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "test_meshes.h"
+
 namespace mimic {
 namespace {
 
@@ -539,28 +541,11 @@ std::vector<glm::vec3> pressing(const TwoSheets& t, float f) {
   return out;
 }
 
-// Whether segment pq crosses triangle abc (Moller-Trumbore on the segment, in double).
-bool segmentCrosses(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& a,
-                    const glm::dvec3& b, const glm::dvec3& c) {
-  const glm::dvec3 d = q - p, e1 = b - a, e2 = c - a, h = glm::cross(d, e2);
-  const double det = glm::dot(e1, h);
-  if (std::abs(det) < 1e-18) return false;
-  const glm::dvec3 s = p - a, k = glm::cross(s, e1);
-  const double u = glm::dot(s, h) / det, v = glm::dot(d, k) / det, t = glm::dot(e2, k) / det;
-  return u >= 0 && v >= 0 && u + v <= 1 && t >= 0 && t <= 1;
-}
-
 // Pairs of triangles of the two sheets that intersect (an edge of one crosses the other).
 int sheetCrossings(const TwoSheets& t, const std::vector<glm::vec3>& p) {
   int n = 0;
   for (const auto& x : t.options.contactFirst)
-    for (const auto& y : t.options.contactSecond)
-      for (int k = 0; k < 3; ++k)
-        if (segmentCrosses(p[x[k]], p[x[(k + 1) % 3]], p[y[0]], p[y[1]], p[y[2]]) ||
-            segmentCrosses(p[y[k]], p[y[(k + 1) % 3]], p[x[0]], p[x[1]], p[x[2]])) {
-          ++n;
-          break;
-        }
+    for (const auto& y : t.options.contactSecond) n += testing_meshes::trianglesIntersect(p, x, y);
   return n;
 }
 
