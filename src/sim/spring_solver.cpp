@@ -300,6 +300,21 @@ bool simdKernelSupported(SimdKernel kernel) {
   return bool(builtKernel(kernel)) && cpuHas(kernel);
 }
 
+namespace {
+
+// A per-vertex scale of the model: empty, or one value in [0, 1000] per vertex.
+Status checkVertexScale(const std::vector<float>& scale, size_t vertexCount, const char* what) {
+  if (!scale.empty() && scale.size() != vertexCount)
+    return Error{std::string(what) + " scale has " + std::to_string(scale.size()) + " values for " +
+                 std::to_string(vertexCount) + " vertices"};
+  for (float s : scale)
+    if (!std::isfinite(s) || s < 0 || s > 1e3f)
+      return Error{std::string(what) + " scales must be in [0, 1000]"};
+  return {};
+}
+
+}  // namespace
+
 Status SpringModelOptions::validate(size_t vertexCount) const {
   if (!std::isfinite(edgeStiffness) || edgeStiffness < 0 || edgeStiffness > 1e9f)
     return Error{"edge stiffness must be in [0, 1e9]"};
@@ -307,18 +322,8 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
     return Error{"bending stiffness must be in [0, 1e9]"};
   if (!finitePositive(vertexMass) || vertexMass < 1e-6f || vertexMass > 1e6f)
     return Error{"vertex mass must be in [1e-6, 1e6] g"};
-  if (!stiffnessScale.empty() && stiffnessScale.size() != vertexCount)
-    return Error{"stiffness scale has " + std::to_string(stiffnessScale.size()) + " values for " +
-                 std::to_string(vertexCount) + " vertices"};
-  for (float s : stiffnessScale)
-    if (!std::isfinite(s) || s < 0 || s > 1e3f)
-      return Error{"stiffness scales must be in [0, 1000]"};
-  if (!restScale.empty() && restScale.size() != vertexCount)
-    return Error{"rest feedback scale has " + std::to_string(restScale.size()) + " values for " +
-                 std::to_string(vertexCount) + " vertices"};
-  for (float s : restScale)
-    if (!std::isfinite(s) || s < 0 || s > 1e3f)
-      return Error{"rest feedback scales must be in [0, 1000]"};
+  if (Status st = checkVertexScale(stiffnessScale, vertexCount, "stiffness"); !st) return st;
+  if (Status st = checkVertexScale(restScale, vertexCount, "rest feedback"); !st) return st;
   for (const auto* surface : {&contactFirst, &contactSecond})
     for (const auto& t : *surface)
       for (uint32_t v : t)
