@@ -994,6 +994,48 @@ TEST(SpringModel, HingesTakeInteriorEdgesWithTheirWingsInTriangleOrder) {
   EXPECT_TRUE(buildSpringModel(mesh, bad).ok());  // the same edge on the unmoved grid
 }
 
+// SpringModelOptions::hingeScale: each hinge at its own multiple of hingeStiffness (times its
+// ends' stiffness scale, as without it), its mass scaling with it; a scale per edge or none.
+TEST(SpringModel, AHingeScaleMultipliesEachHingesStiffness) {
+  const TriMesh mesh = grid(7, 5);
+  SpringModelOptions mo;
+  mo.hingeEdges = interiorEdges(mesh);
+  mo.stiffnessScale.assign(mesh.vertexCount(), 1.0f);
+  mo.stiffnessScale[mo.hingeEdges[1][0]] = 3.0f;
+  for (size_t h = 0; h < mo.hingeEdges.size(); ++h) mo.hingeScale.push_back(0.25f * float(h % 5));
+  const SpringModel m = *buildSpringModel(mesh, mo);
+  ASSERT_EQ(m.hingeCount(), mo.hingeEdges.size());
+  for (size_t h = 0; h < m.hingeCount(); ++h) {
+    const uint32_t a = m.order[m.hinges[h][0]], b = m.order[m.hinges[h][1]];
+    ASSERT_EQ(std::min(a, b), mo.hingeEdges[h][0]);
+    ASSERT_EQ(std::max(a, b), mo.hingeEdges[h][1]);
+    const float ends = 0.5f * (mo.stiffnessScale[a] + mo.stiffnessScale[b]);
+    EXPECT_FLOAT_EQ(m.hingeStiffness[h], mo.hingeStiffness * mo.hingeScale[h] * ends) << h;
+  }
+  // Four times the hinges' stiffness: their nodes heavier, so the stable step stays the one
+  // without hinges (HingesKeepTheTimeStepWithMassScaling).
+  SpringModelOptions stiff = mo, plain = mo;
+  for (float& s : stiff.hingeScale) s = 4.0f;
+  plain.hingeScale.clear();
+  stiff.hingeStiffness = plain.hingeStiffness = 4000.0f;
+  const SpringModel ms = *buildSpringModel(mesh, stiff), mp = *buildSpringModel(mesh, plain);
+  bool heavier = false;
+  for (size_t i = 0; i < ms.vertexCount(); ++i) {
+    EXPECT_GE(ms.mass[i], mp.mass[i]) << i;
+    heavier |= ms.mass[i] > mp.mass[i];
+  }
+  EXPECT_TRUE(heavier);
+  EXPECT_GE(makeSolver(mesh, stiff).stableTimeStep(), 0.999f * makeSolver(mesh).stableTimeStep());
+  SpringModelOptions bad = mo;
+  bad.hingeScale.pop_back();
+  EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+  bad = mo;
+  bad.hingeScale[2] = -1.0f;
+  EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+  bad.hingeScale[2] = std::nanf("");
+  EXPECT_FALSE(buildSpringModel(mesh, bad).ok());
+}
+
 // The step's hinge forces against the energy the solver reports, differentiated numerically:
 // with every other force off (no springs, no rest feedback, no damping), one step from rest
 // velocity gives v = dt F / m. Returns the energy at p, the largest force component and the

@@ -147,7 +147,8 @@ Status addHinges(const TriMesh& mesh, const SpringModelOptions& o, const Scale& 
   Expected<std::vector<std::array<uint32_t, 4>>> wings = hinges::orientHinges(mesh, o.hingeEdges);
   if (!wings) return wings.error();
   const auto at = [&](uint32_t v) { return &mesh.positions[v].x; };
-  for (const std::array<uint32_t, 4>& h : *wings) {
+  for (size_t i = 0; i < wings->size(); ++i) {
+    const std::array<uint32_t, 4>& h = (*wings)[i];
     const std::array<float, 2> areas = hinges::wingAreas2(at(h[0]), at(h[1]), at(h[2]), at(h[3]));
     // A wing flat at rest has no fold angle, and its fade (a tenth of its |n|^2) would be 0:
     // 1/fade then divides by zero. Refused below a height of 1e-6 of the hinge edge.
@@ -159,7 +160,8 @@ Status addHinges(const TriMesh& mesh, const SpringModelOptions& o, const Scale& 
                      "): its triangle with vertex " + std::to_string(h[2 + k]) +
                      " has no area at rest, so the fold has no angle"};
     m.hinges.push_back({m.inverse[h[0]], m.inverse[h[1]], m.inverse[h[2]], m.inverse[h[3]]});
-    m.hingeStiffness.push_back(o.hingeStiffness * 0.5f * (scale(h[0]) + scale(h[1])));
+    const float own = o.hingeScale.empty() ? 1.0f : o.hingeScale[i];
+    m.hingeStiffness.push_back(o.hingeStiffness * own * 0.5f * (scale(h[0]) + scale(h[1])));
     m.hingeRestAngle.push_back(hinges::dihedralAngle(at(h[0]), at(h[1]), at(h[2]), at(h[3])));
     m.hingeFade.push_back(hinges::kFadeFraction * areas[0]);
     m.hingeFade.push_back(hinges::kFadeFraction * areas[1]);
@@ -334,6 +336,11 @@ Status SpringModelOptions::validate(size_t vertexCount) const {
     return Error{"contact thickness must be in (0, 1000] mm"};
   if (!std::isfinite(hingeStiffness) || hingeStiffness < 0 || hingeStiffness > 1e9f)
     return Error{"hinge stiffness must be in [0, 1e9]"};
+  if (!hingeScale.empty() && hingeScale.size() != hingeEdges.size())
+    return Error{"hinge scale has " + std::to_string(hingeScale.size()) + " values for " +
+                 std::to_string(hingeEdges.size()) + " hinge edges"};
+  for (const float s : hingeScale)
+    if (!(s >= 0.0f && s <= 1000.0f)) return Error{"hinge scale must be in [0, 1000]"};
   return {};
 }
 

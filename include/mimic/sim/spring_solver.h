@@ -66,6 +66,10 @@ struct SpringModelOptions {
   // k = hingeStiffness (g mm^2/s^2 per rad^2) times the mean stiffness scale of the edge's ends.
   std::vector<std::array<uint32_t, 2>> hingeEdges;
   float hingeStiffness = 120.0f;
+  // Optional, per hinge edge (size = hingeEdges): multiplies hingeStiffness, so that hinges of
+  // different stiffness share one model (FaceRig: the lips' free edges and the mentolabial
+  // groove) and the mass scaling sees each at its own. In [0, 1000].
+  std::vector<float> hingeScale;
   Status validate(size_t vertexCount) const;
 };
 
