@@ -155,8 +155,8 @@ TEST(SkinQuality, TheNoseCheekAndLipMusclesFoldNothingAtTwiceFullAmplitudeOnATra
 TEST(SkinQuality, AtTwiceFullAmplitudeSingleActionsFoldOnlyLocally) {
   // Amplitude 2 is twice the full contraction, past what a face does: a muscle may then bunch
   // the skin beyond what the grid resolves where it pulls hardest, but only there (within its
-  // own blurred field) and over under 0.1 % of the skin (the worst, mentalis, folds 24 of
-  // 46,432 triangles in the mentolabial groove). jaw_open folds nothing at all
+  // own blurred field) and over under 0.1 % of the skin (mentalis, with the groove's hinges, 8
+  // of 46,432 triangles in the mentolabial groove; 24 without). jaw_open folds nothing at all
   // (JawOpenPartsTheLipsWithoutFolds).
   const TriMesh& rest = defaultRig().restMesh().mesh;
   const MuscleRig& muscles = defaultRig().muscles();
@@ -377,6 +377,7 @@ TEST(SkinQuality, TheLipHingesLieAlongTheMouthSlit) {
   FaceRigOptions o;
   o.tessellation.samplesPerPatch = 2;
   o.tessellation.wrinkleRefinement = 1;
+  o.grooveHingeRows = 0;  // the lips' alone (the groove's: TheGrooveHingesLieUnderTheMouth)
   for (const int rings : {1, 2}) {
     o.lipHingeRings = rings;
     const FaceRig rig = *FaceRig::create(referenceMask(), o);
@@ -402,6 +403,81 @@ TEST(SkinQuality, TheLipHingesLieAlongTheMouthSlit) {
   EXPECT_FALSE(o.validate().ok());
   o.lipHingeRings = -1;
   EXPECT_FALSE(o.validate().ok());
+}
+
+// The groove's hinges (FaceRigOptions::grooveHingeRows) lie under the mouth: between the
+// corners' columns, from below the lips down to the rows below the mentolabial wrinkle (a
+// hinge's triangle one row or column beyond, its far wing one more), at grooveHingeScale times
+// the lips' stiffness.
+TEST(SkinQuality, TheGrooveHingesLieUnderTheMouth) {
+  FaceRigOptions o;
+  o.tessellation.samplesPerPatch = 2;
+  o.tessellation.wrinkleRefinement = 1;
+  o.grooveHingeRows = 0;
+  const size_t lips = FaceRig::create(referenceMask(), o)->solver().model().hingeCount();
+  o.grooveHingeRows = 3;
+  const FaceRig rig = *FaceRig::create(referenceMask(), o);
+  const MaskMesh& mm = rig.restMesh();
+  const SpringModel& m = rig.solver().model();
+  const WrinkleVertices* groove = mm.findWrinkle("mentolabial");
+  ASSERT_NE(groove, nullptr);
+  const int grooveRow = int(groove->vertices.front()) / mm.columns;
+  ASSERT_LT(grooveRow, mm.mouth->row - 1);
+  const int across = mm.mouth->lastColumn - mm.mouth->firstColumn;
+  ASSERT_GT(m.hingeCount(), lips + size_t(across * (mm.mouth->row - grooveRow)));
+  const float lipK = o.springs.hingeStiffness;
+  size_t grooveHinges = 0;
+  for (size_t h = 0; h < m.hingeCount(); ++h) {
+    float lowest = 1e9f;
+    for (const uint32_t v : m.hinges[h]) {
+      const int c = int(m.order[v]) % mm.columns, r = int(m.order[v]) / mm.columns;
+      lowest = std::min(lowest, float(r));
+      EXPECT_GE(c, mm.mouth->firstColumn - 2);
+      EXPECT_LE(c, mm.mouth->lastColumn + 2);
+      EXPECT_GE(r, grooveRow - o.grooveHingeRows - 2);
+      EXPECT_LE(r, mm.mouth->row + 2);
+    }
+    // Below the lips' reach a hinge is the groove's: grooveHingeScale times the lips' base
+    // stiffness, times the skin zones' scale (1 on the chin, less toward the lips).
+    if (lowest < float(mm.mouth->row - 3)) {
+      ++grooveHinges;
+      EXPECT_LE(m.hingeStiffness[h], float(o.grooveHingeScale) * lipK * 1.0001f) << h;
+      EXPECT_GT(m.hingeStiffness[h], 0.0f) << h;
+    }
+  }
+  EXPECT_GT(grooveHinges, size_t(across * (mm.mouth->row - 3 - grooveRow)));
+  o.grooveHingeRows = 17;
+  EXPECT_FALSE(o.validate().ok());
+  o.grooveHingeRows = 4;
+  o.grooveHingeScale = -0.5;
+  EXPECT_FALSE(o.validate().ok());
+}
+
+// Mentalis past full amplitude rolled the mentolabial groove over: the chin's upper slope
+// (normals 26 degrees up) slid up and back along its own tangent plane, 7.4 mm at 2, under the
+// lip's underside, which rose less, and the groove's floor turned into its roof, facing down:
+// 12 and 24 triangles turned over at 1.5 and 2 on the default face, none crossing another (the
+// walls do not pass through each other, so contact between them would not act). The groove's
+// hinges make rolling it over cost bending energy; the chin rises as far at full amplitude.
+TEST(SkinQuality, MentalisPastFullAmplitudeNoLongerRollsTheMentolabialGrooveOver) {
+  FaceRig& rig = defaultRig();
+  EXPECT_EQ(foldsOf(rig, "mentalis", 1.5).size(), 0u);
+  EXPECT_LE(foldsOf(rig, "mentalis", kMaxActionAmplitude).size(), 8u);
+  FaceRigOptions o;
+  o.grooveHingeRows = 0;
+  FaceRig plain = *FaceRig::create(referenceMask(), o);
+  const MaskMesh& mm = rig.restMesh();
+  const auto chin = std::find_if(mm.points.begin(), mm.points.end(),
+                                 [](const PointVertex& p) { return p.id == "chin"; });
+  ASSERT_NE(chin, mm.points.end());
+  const auto chinRise = [&](FaceRig& r) {
+    EXPECT_EQ(foldsOf(r, "mentalis", 1.0).size(), 0u);
+    return r.positions()[chin->vertex].y - mm.mesh.positions[chin->vertex].y;
+  };
+  const float with = chinRise(rig), without = chinRise(plain);
+  EXPECT_GT(without, 3.0f);  // 3.25 mm
+  EXPECT_GT(with, 0.98f * without);
+  EXPECT_LE(with, without);
 }
 
 }  // namespace

@@ -8,20 +8,11 @@ namespace mimic {
 
 namespace {
 
-// The interior edges of the triangles within `rings` - 1 rings of the slit's two free rows
-// (the triangles that touch them for 1), each once, as (smaller, larger) vertex.
-std::vector<std::array<uint32_t, 2>> lipHingeEdges(const MaskMesh& mm, int rings) {
-  if (!mm.mouth || rings <= 0) return {};
-  const auto& tris = mm.mesh.triangles;
-  std::vector<uint8_t> near(mm.mesh.vertexCount(), 0);
-  for (int c = mm.mouth->firstColumn; c <= mm.mouth->lastColumn; ++c)
-    for (int r : {mm.mouth->row - 1, mm.mouth->row}) near[mm.vertex(c, r)] = 1;
-  for (int ring = 1; ring < rings; ++ring) {
-    std::vector<uint8_t> grown = near;
-    for (const auto& t : tris)
-      if (near[t[0]] || near[t[1]] || near[t[2]]) grown[t[0]] = grown[t[1]] = grown[t[2]] = 1;
-    near = std::move(grown);
-  }
+// The interior edges of the triangles with a vertex marked `near`, each once, as (smaller,
+// larger) vertex.
+std::vector<std::array<uint32_t, 2>> interiorEdgesTouching(const TriMesh& mesh,
+                                                           const std::vector<uint8_t>& near) {
+  const auto& tris = mesh.triangles;
   const auto edge = [](uint32_t a, uint32_t b) {
     return std::array<uint32_t, 2>{std::min(a, b), std::max(a, b)};
   };
@@ -41,6 +32,62 @@ std::vector<std::array<uint32_t, 2>> lipHingeEdges(const MaskMesh& mm, int rings
     if (range.second - range.first == 2) interior.push_back(e);
   }
   return interior;
+}
+
+// The interior edges of the triangles within `rings` - 1 rings of the slit's two free rows
+// (the triangles that touch them for 1).
+std::vector<std::array<uint32_t, 2>> lipHingeEdges(const MaskMesh& mm, int rings) {
+  if (!mm.mouth || rings <= 0) return {};
+  std::vector<uint8_t> near(mm.mesh.vertexCount(), 0);
+  for (int c = mm.mouth->firstColumn; c <= mm.mouth->lastColumn; ++c)
+    for (int r : {mm.mouth->row - 1, mm.mouth->row}) near[mm.vertex(c, r)] = 1;
+  for (int ring = 1; ring < rings; ++ring) {
+    std::vector<uint8_t> grown = near;
+    for (const auto& t : mm.mesh.triangles)
+      if (near[t[0]] || near[t[1]] || near[t[2]]) grown[t[0]] = grown[t[1]] = grown[t[2]] = 1;
+    near = std::move(grown);
+  }
+  return interiorEdgesTouching(mm.mesh, near);
+}
+
+// The groove whose floor mentalis rolls over (FaceRigOptions::grooveHingeRows).
+const char* const kGrooveWrinkle = "mentolabial";
+// The groove's hinges stop this many rows below the lower lip's free row, leaving the lips to
+// their own hinges and contact: up to the free row, the pucker at 2 on the coarse default face
+// and the tightener at 2 on the coarse transferred one no longer came to rest within 4 s.
+const int kGrooveHingesBelowTheLip = 4;
+
+// The interior edges of the triangles with a vertex under the mouth, from the corner's column
+// to corner's, from kGrooveHingesBelowTheLip rows below the lower lip's free row down to `rows`
+// rows below the groove's wrinkle; none without a slit, the wrinkle or rows.
+std::vector<std::array<uint32_t, 2>> grooveHingeEdges(const MaskMesh& mm, int rows) {
+  const WrinkleVertices* groove = mm.findWrinkle(kGrooveWrinkle);
+  if (!mm.mouth || !groove || groove->vertices.empty() || rows <= 0) return {};
+  int lowest = mm.rows;
+  for (const uint32_t v : groove->vertices) lowest = std::min(lowest, int(v) / mm.columns);
+  const int top = mm.mouth->row - 1 - kGrooveHingesBelowTheLip;
+  if (lowest >= top) return {};
+  std::vector<uint8_t> near(mm.mesh.vertexCount(), 0);
+  for (int r = std::max(0, lowest - rows); r <= top; ++r)
+    for (int c = mm.mouth->firstColumn; c <= mm.mouth->lastColumn; ++c) near[mm.vertex(c, r)] = 1;
+  return interiorEdgesTouching(mm.mesh, near);
+}
+
+// The lips' hinges and the groove's, each edge once (a lip's where both claim it), and the
+// groove's scale on the lips' stiffness.
+void hingesOf(const MaskMesh& mm, const FaceRigOptions& o, SpringModelOptions& springs) {
+  springs.hingeEdges = lipHingeEdges(mm, o.lipHingeRings);
+  springs.hingeScale.clear();
+  std::vector<std::array<uint32_t, 2>> groove = grooveHingeEdges(mm, o.grooveHingeRows);
+  if (groove.empty()) return;
+  std::vector<std::array<uint32_t, 2>> lips = springs.hingeEdges;
+  std::sort(lips.begin(), lips.end());
+  springs.hingeScale.assign(springs.hingeEdges.size(), 1.0f);
+  for (const auto& e : groove)
+    if (!std::binary_search(lips.begin(), lips.end(), e)) {
+      springs.hingeEdges.push_back(e);
+      springs.hingeScale.push_back(float(o.grooveHingeScale));
+    }
 }
 
 // A rest feedback scaled up at a node (restScale s > 1, a node of more skin than the reference)
@@ -65,6 +112,10 @@ const double kRestReferenceArea = 7.5;
 
 Status FaceRigOptions::validate() const {
   if (lipHingeRings < 0 || lipHingeRings > 8) return Error{"lip hinge rings must be in [0, 8]"};
+  if (grooveHingeRows < 0 || grooveHingeRows > 16)
+    return Error{"groove hinge rows must be in [0, 16]"};
+  if (!(grooveHingeScale >= 0.0 && grooveHingeScale <= 10.0))
+    return Error{"the groove hinges' scale must be in [0, 10]"};
   if (!(restReferenceArea >= 0.0 && restReferenceArea <= 1000.0))
     return Error{"the rest feedback's reference area must be in [0, 1000] mm^2"};
   if (Status st = tessellation.validate(); !st) return st;
@@ -134,7 +185,7 @@ Expected<FaceRig> FaceRig::create(const WrinkleMask& mask, const FaceRigOptions&
   SpringModelOptions springs = options.springs;
   if (options.useSkinZones) springs.stiffnessScale = skinStiffnessScale(*rest, mask);
   lipContactSurfaces(*rest, options.lipContactRows, springs);
-  springs.hingeEdges = lipHingeEdges(*rest, options.lipHingeRings);
+  hingesOf(*rest, options, springs);
   if (options.restReferenceArea > 0.0)
     springs.restScale = restAreaScale(rest->mesh, options.restReferenceArea);
   Expected<SpringModel> model = buildSpringModel(rest->mesh, springs);

@@ -217,12 +217,15 @@ void BM_BuildSpringModel(benchmark::State& state) {
 // One 30 fps animation frame of the default face as the viewer runs it: the muscles' forces for
 // the frame's amplitudes (an expression that changes every frame, so the sparse force sum is
 // paid each time), then every substep that stability needs, under `target` amplitudes ramped
-// between `low` and 1. Args: the lips' contact (1, the default) or none (0), and the lip
-// hinges' rings (FaceRigOptions::lipHingeRings; 1 is the default, 0 the skin without hinges).
+// between `low` and 1. Args: the lips' contact (1, the default) or none (0), the lip hinges'
+// rings (FaceRigOptions::lipHingeRings; 1 is the default) and the groove's hinge rows below the
+// mentolabial wrinkle (FaceRigOptions::grooveHingeRows; 4 is the default, 0 none; /0/0 is the
+// skin without hinges).
 void faceFrames(benchmark::State& state, const std::vector<double>& target, double low) {
   FaceRigOptions o;
   if (state.range(0) == 0) o.lipContactRows = 0;
   o.lipHingeRings = int(state.range(1));
+  o.grooveHingeRows = int(state.range(2));
   FaceRig rig = *FaceRig::create(referenceMask(), o);
   std::vector<double> amps(target.size());
   int substeps = 0, frame = 0;
@@ -272,12 +275,16 @@ BENCHMARK(BM_SpringSolverThreads)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BuildSpringModel)->Arg(40000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DefaultFaceFrame30fps)
-    ->Args({1, 1})
-    ->Args({0, 1})
-    ->Args({1, 0})
-    ->Args({0, 0})
-    ->Args({1, 2})
+    ->Args({1, 1, 4})
+    ->Args({0, 1, 4})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 0})
+    ->Args({0, 0, 0})
+    ->Args({1, 2, 4})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LipsPressedFrame30fps)->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LipsPressedFrame30fps)
+    ->Args({1, 1, 4})
+    ->Args({0, 1, 4})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
