@@ -407,8 +407,8 @@ TEST(SkinQuality, TheLipHingesLieAlongTheMouthSlit) {
 
 // The groove's hinges (FaceRigOptions::grooveHingeRows) lie under the mouth: between the
 // corners' columns, from below the lips down to the rows below the mentolabial wrinkle (a
-// hinge's triangle one row or column beyond, its far wing one more), at grooveHingeScale times
-// the lips' stiffness.
+// hinge's triangle one row or column beyond, its far wing one more), on the rows' and the
+// diagonals' edges, at grooveHingeScale times the lips' stiffness.
 TEST(SkinQuality, TheGrooveHingesLieUnderTheMouth) {
   FaceRigOptions o;
   o.tessellation.samplesPerPatch = 2;
@@ -441,6 +441,9 @@ TEST(SkinQuality, TheGrooveHingesLieUnderTheMouth) {
     // stiffness, times the skin zones' scale (1 on the chin, less toward the lips).
     if (lowest < float(mm.mouth->row - 3)) {
       ++grooveHinges;
+      // None on a grid column's edge (the groove's floor rolls over about the rows).
+      const int a = int(m.order[m.hinges[h][0]]), b = int(m.order[m.hinges[h][1]]);
+      EXPECT_NE(std::abs(a - b), mm.columns) << h;
       EXPECT_LE(m.hingeStiffness[h], float(o.grooveHingeScale) * lipK * 1.0001f) << h;
       EXPECT_GT(m.hingeStiffness[h], 0.0f) << h;
     }

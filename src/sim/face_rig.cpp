@@ -59,7 +59,10 @@ const int kGrooveHingesBelowTheLip = 4;
 
 // The interior edges of the triangles with a vertex under the mouth, from the corner's column
 // to corner's, from kGrooveHingesBelowTheLip rows below the lower lip's free row down to `rows`
-// rows below the groove's wrinkle; none without a slit, the wrinkle or rows.
+// rows below the groove's wrinkle, but the grid columns' edges; none without a slit, the
+// wrinkle or rows. The groove runs along the rows and its floor rolls over about them; a hinge
+// on a column's edge measures the bend about a line across the groove, which that fold does
+// not make (with them, 50 % more hinges and the same folds, docs/muscles.md).
 std::vector<std::array<uint32_t, 2>> grooveHingeEdges(const MaskMesh& mm, int rows) {
   const WrinkleVertices* groove = mm.findWrinkle(kGrooveWrinkle);
   if (!mm.mouth || !groove || groove->vertices.empty() || rows <= 0) return {};
@@ -70,7 +73,11 @@ std::vector<std::array<uint32_t, 2>> grooveHingeEdges(const MaskMesh& mm, int ro
   std::vector<uint8_t> near(mm.mesh.vertexCount(), 0);
   for (int r = std::max(0, lowest - rows); r <= top; ++r)
     for (int c = mm.mouth->firstColumn; c <= mm.mouth->lastColumn; ++c) near[mm.vertex(c, r)] = 1;
-  return interiorEdgesTouching(mm.mesh, near);
+  std::vector<std::array<uint32_t, 2>> edges = interiorEdgesTouching(mm.mesh, near);
+  // Vertex c + columns r: a column's edge joins indices a row apart.
+  const uint32_t step = uint32_t(mm.columns);
+  std::erase_if(edges, [step](const std::array<uint32_t, 2>& e) { return e[1] == e[0] + step; });
+  return edges;
 }
 
 // The lips' hinges and the groove's, each edge once (a lip's where both claim it), and the
