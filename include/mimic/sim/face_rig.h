@@ -43,12 +43,13 @@ struct FaceRigOptions {
   // a lip's free edge folded over onto the skin beside it costs bending energy, so it comes
   // back when the pose is released (docs/muscles.md, the sprung skin). In [0, 8].
   int lipHingeRings = 1;
-  // Signed hinges also under the mouth, on the interior edges of the triangles with a vertex
-  // between the corners' columns from four rows below the lower lip's free row down to this
-  // many grid rows below the mentolabial groove (the mask's `mentolabial` wrinkle; 0: none), at
-  // grooveHingeScale times the lips' stiffness: under mentalis past full amplitude the chin's
-  // upper slope slid up along its tangent plane and rolled the groove's floor over into its
-  // roof (docs/muscles.md, "Folds of single actions"). In [0, 16] and [0, 10].
+  // Signed hinges also under the mouth, on the interior edges but the grid columns' of the
+  // triangles with a vertex between the corners' columns from four rows below the lower lip's
+  // free row down to this many grid rows below the mentolabial groove (the mask's `mentolabial`
+  // wrinkle; 0: none), at grooveHingeScale times the lips' stiffness: under mentalis past full
+  // amplitude the chin's upper slope slid up along its tangent plane and rolled the groove's
+  // floor over into its roof (docs/muscles.md, "Folds of single actions"). In [0, 16] and
+  // [0, 10].
   int grooveHingeRows = 4;
   double grooveHingeScale = 0.5;
   // A floor on the rest feedback per area of skin (and on the jaw's drive, a target against
