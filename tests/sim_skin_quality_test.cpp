@@ -327,6 +327,38 @@ TEST(SkinQuality, AReleasedPoseBringsTheLipsFreeEdgesBackToRest) {
   }
 }
 
+// A jaw open at twice full amplitude and released at once flings the lower lip back at up to
+// 2,000 mm/s, 10 mm a substep: with the skin's damping 20 % below the default (a scene's
+// skin.damping 1.6) it went through the upper lip behind its free edge between two steps, and the
+// contact, which judges each pair by where it is at a step's start, then held it there: 8
+// crossing triangle pairs, 3.5 mm off rest for good (release_bench: the transferred face 4.3 mm
+// the same way). The substeps in which the lips, close, close faster than the contact's thickness
+// a step are split (SpringContact::splits), and the lips come back.
+TEST(SkinQuality, AJawReleasedAtOnceDoesNotCarryOneLipThroughTheOther) {
+  FaceRigOptions o;
+  o.tessellation.samplesPerPatch = 2;
+  o.tessellation.wrinkleRefinement = 1;
+  o.solver.damping *= 0.8f;
+  FaceRig rig = *FaceRig::create(referenceMask(), o);
+  SettleOptions s;
+  s.speedTolerance = 0.02;
+  ASSERT_TRUE(rig.setAmplitude("jaw_open", kMaxActionAmplitude).ok());
+  EXPECT_TRUE(rig.settle(s).converged);
+  ASSERT_TRUE(rig.setAmplitude("jaw_open", 0.0).ok());
+  // The first frames, in which the lip flies back: more substeps than the stable step's.
+  const int plain = int(std::ceil(double(1.0f / 60.0f) / double(rig.solver().stableTimeStep())));
+  int substeps = 0;
+  for (int f = 0; f < 6; ++f) substeps += rig.advance(1.0f / 60.0f).substeps;
+  EXPECT_GT(substeps, 6 * plain);
+  EXPECT_EQ(lipCrossings(rig.restMesh(), rig.positions()), 0);
+  EXPECT_TRUE(rig.settle(s).converged);
+  const std::vector<glm::vec3> p = rig.positions();
+  float off = 0.0f;
+  for (size_t i = 0; i < p.size(); ++i)
+    off = std::max(off, glm::length(p[i] - rig.restMesh().mesh.positions[i]));
+  EXPECT_LT(off, 0.01f);
+}
+
 // Under the lip tightener at twice full amplitude a wing triangle of a lip hinge on the coarse
 // transferred face collapses to a few percent of its rest area. A hinge whose force were not
 // the gradient of its energy there (|n|^2 floored, as before) keeps the lip's free edge moving

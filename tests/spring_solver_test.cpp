@@ -734,10 +734,16 @@ TEST(SpringSolver, ContactImpulsesConserveMomentumWithUnequalMasses) {
   };
   const glm::dvec3 before = momentum();
   const double energy = solver.kineticEnergy();
+  // Frames of equal stable substeps, each step counted (advance would split the substeps in
+  // which the triangles close fast, FaceRig.AFastLipDoesNotTunnelThroughTheOther).
+  const int substeps = int(std::ceil(double(1.0f / 60.0f) / double(solver.stableTimeStep())));
+  const float dt = (1.0f / 60.0f) / float(substeps);
   size_t pushed = 0;
   for (int f = 0; f < 10; ++f) {
-    solver.advance(1.0f / 60.0f);
-    pushed += solver.contactsPushing();
+    for (int k = 0; k < substeps; ++k) {
+      solver.step(dt);
+      pushed += solver.contactsPushing();
+    }
     const glm::dvec3 now = momentum();
     for (int d = 0; d < 3; ++d) EXPECT_NEAR(now[d], before[d], 1e-4) << f;
     EXPECT_EQ(sheetCrossings(t, solver.positions()), 0) << f;

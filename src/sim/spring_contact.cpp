@@ -400,6 +400,24 @@ bool SpringContact::filter(double dt) {
   return any;
 }
 
+int SpringContact::splits(const float* x, const float* v, float dt) {
+  gather(x, pos_);
+  gather(v, vel_);
+  const double approach = 2.0 * largestSpeed() * double(dt);
+  if (!(approach > h_)) return 1;
+  if (!valid_ || margin_ - 2.0 * largestMove() < approach) {
+    margin_ = std::max(h_, 2.0 * approach);
+    rebuild();
+  }
+  contacts(pos_, h_ + approach, contacts_);
+  // Only where a pair closing at its present speed would come within h in the step: where
+  // none does the step is the one without contact, bit for bit.
+  const bool closing = std::any_of(contacts_.begin(), contacts_.end(), [&](const Contact& c) {
+    return normalSpeed(c, vel_) * double(dt) < -(c.distance - h_);
+  });
+  return closing ? int(std::min(std::ceil(approach / h_), 1e6)) : 1;
+}
+
 void SpringContact::beforeStep(const float* x) {
   gather(x, pos_);
 }

@@ -61,6 +61,16 @@ class SpringContact {
   // After the step of dt, which wrote positions `x` and velocities `v`: the filter (above).
   void afterStep(float* x, float* v, float dt);
 
+  // Into how many equal parts a step of dt from positions `x` and velocities `v` (the solver's
+  // layout) is split: 1 unless the surfaces may close by more than h in it (2 v_max dt > h, v_max
+  // the fastest contact vertex) while a pair, closing at its present normal speed, would come
+  // within h in it; then enough parts that each closes by at most h. The filter judges a pair by
+  // its closest points and normal speed at the step's start, which tells where one surface is going
+  // only while the step moves it less than the thickness: a lip flung back by a released jaw (2,000
+  // mm/s, 10 mm a substep) went through the other one and stayed caught behind it
+  // (docs/muscles.md).
+  int splits(const float* x, const float* v, float dt);
+
   // The contacts the last step's filter stopped or pushed apart.
   size_t pushing() const { return pushing_; }
 

@@ -681,8 +681,20 @@ StepSummary SpringSolver::advance(float frameTime) {
   int steps = int(std::min<double>(wanted, options_.maxSubsteps));
   summary.clamped = wanted > options_.maxSubsteps;
   summary.substep = summary.clamped ? stableDt_ : frameTime / float(steps);
-  step(summary.substep, steps);
-  summary.substeps = steps;
+  if (!contact_.pass) {
+    step(summary.substep, steps);
+    summary.substeps = steps;
+  } else {
+    // A substep in which the contact surfaces, close, could close by more than their thickness
+    // runs as several shorter ones (SpringContact::splits), within maxSubsteps in all.
+    for (int t = 0; t < steps; ++t) {
+      const int left = options_.maxSubsteps - summary.substeps - (steps - t - 1);
+      const int parts = std::clamp(contact_.pass->splits(pos_.data(), vel_.data(), summary.substep),
+                                   1, std::max(1, left));
+      step(parts == 1 ? summary.substep : summary.substep / float(parts), parts);
+      summary.substeps += parts;
+    }
+  }
   summary.kineticEnergy = kineticEnergy();
   return summary;
 }
