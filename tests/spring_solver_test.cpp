@@ -735,7 +735,8 @@ TEST(SpringSolver, ContactImpulsesConserveMomentumWithUnequalMasses) {
   const glm::dvec3 before = momentum();
   const double energy = solver.kineticEnergy();
   // Frames of equal stable substeps, each step counted (advance would split the substeps in
-  // which the triangles close fast, FaceRig.AFastLipDoesNotTunnelThroughTheOther).
+  // which the triangles close fast; see
+  // SkinQuality.AJawReleasedAtOnceDoesNotCarryOneLipThroughTheOther).
   const int substeps = int(std::ceil(double(1.0f / 60.0f) / double(solver.stableTimeStep())));
   const float dt = (1.0f / 60.0f) / float(substeps);
   size_t pushed = 0;
