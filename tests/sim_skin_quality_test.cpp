@@ -46,12 +46,9 @@ FaceRig& defaultRig() {
 // transferred from the reference one: the face skin_folds_bench measures beside the default.
 const WrinkleMask& transferredMask() {
   static const WrinkleMask mask = [] {
-    using namespace testing_faces;
-    const FaceTransform t = broadTurned();
-    Expected<TransferResult> r =
-        transferMask(referenceMask(), irregularFace(t), irregularFaceLandmarks(t));
-    EXPECT_TRUE(r.ok()) << r.error().message;
-    return r->mask;
+    Expected<WrinkleMask> m = testing_faces::broadTurnedMask();
+    EXPECT_TRUE(m.ok()) << m.error().message;
+    return *m;
   }();
   return mask;
 }

@@ -20,6 +20,7 @@
 #include "mimic/mask/mask_io.h"
 #include "mimic/mask/mask_tessellation.h"
 #include "mimic/transfer/landmarks.h"
+#include "mimic/transfer/mask_transfer.h"
 
 namespace mimic::testing_faces {
 
@@ -208,6 +209,16 @@ inline Landmarks landmarksOnSphere(const glm::dvec3& centre, double radius) {
   Landmarks lm = transformedLandmarks({});
   for (glm::dvec3& p : lm.positions) p = centre + radius * glm::normalize(p - centre);
   return lm;
+}
+
+// The reference mask transferred onto the broad, turned, re-meshed face: the "transferred face"
+// the skin tests and the fold and release benchmarks measure beside the default one.
+inline Expected<WrinkleMask> broadTurnedMask() {
+  const FaceTransform t = broadTurned();
+  Expected<TransferResult> r =
+      transferMask(referenceMask(), irregularFace(t), irregularFaceLandmarks(t));
+  if (!r) return r.error();
+  return std::move(r->mask);
 }
 
 }  // namespace mimic::testing_faces

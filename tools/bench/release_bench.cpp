@@ -12,10 +12,9 @@
 // the lips' hinge stiffness, the lips' contact, the solver's threads, a release that ramps
 // down over 0.2 s (as a timeline does) instead of a jump, or a release in mid-motion (0.15 s
 // after the pose was set, before it settled). Counters:
-//   max_off_um:   the largest distance from rest over every pose, micrometres (its pose and vertex
-//   in the
-//                 label: the vertex's grid column and row, the row relative to the slit's
-//                 upper lip row),
+//   max_off_um:   the largest distance from rest over every pose, micrometres (its pose and
+//                 vertex in the label: the vertex's grid column and row, the row relative to
+//                 the slit's upper lip row),
 //   poses_off:    poses left more than 0.05 mm off rest,
 //   unsettled:    poses whose release did not come to rest within 8 s,
 //   poses:        poses measured.
@@ -43,12 +42,8 @@ using namespace mimic;
 
 const WrinkleMask* transferredMask() {
   static const std::unique_ptr<WrinkleMask> mask = []() -> std::unique_ptr<WrinkleMask> {
-    using namespace testing_faces;
-    const FaceTransform t = broadTurned();
-    Expected<TransferResult> r =
-        transferMask(referenceMask(), irregularFace(t), irregularFaceLandmarks(t));
-    if (!r) return nullptr;
-    return std::make_unique<WrinkleMask>(r->mask);
+    Expected<WrinkleMask> m = testing_faces::broadTurnedMask();
+    return m ? std::make_unique<WrinkleMask>(std::move(*m)) : nullptr;
   }();
   return mask.get();
 }

@@ -69,12 +69,9 @@ Face& face(bool transferred) {
   if (f.rig) return f;
   WrinkleMask mask = referenceMask();
   if (transferred) {
-    using namespace testing_faces;
-    const FaceTransform t = broadTurned();
-    const TriMesh mesh = irregularFace(t);
-    Expected<TransferResult> r = transferMask(referenceMask(), mesh, irregularFaceLandmarks(t));
-    if (!r) return f;
-    mask = r->mask;
+    Expected<WrinkleMask> m = testing_faces::broadTurnedMask();
+    if (!m) return f;
+    mask = std::move(*m);
   }
   Expected<FaceRig> rig = FaceRig::create(mask);
   if (!rig) return f;
